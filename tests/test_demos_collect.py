@@ -55,7 +55,7 @@ def test_resumes_after_an_interruption(compose_cfg, tmp_path):
 
 def test_re_records_episodes_of_other_settings(compose_cfg, tmp_path):
     collect(compose_cfg(*SMALL, "data.num_cae_trials=0"), tmp_path)
-    again = collect(compose_cfg(*SMALL, "data.num_cae_trials=0", "seed=1"), tmp_path)
+    again = collect(compose_cfg(*SMALL, "data.num_cae_trials=0", "data.seed=1"), tmp_path)
     assert again["recorded"] == 2 and again["skipped"] == 0
 
 

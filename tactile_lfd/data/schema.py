@@ -23,6 +23,9 @@ class DataConfig:
     """
 
     source: str = "sim"
+    # seeds the collected episodes, apart from the job's ``seed`` (BC training), so that a
+    # multirun over ``seed`` trains on the same demonstrations
+    seed: int = 0
     root: str = "outputs/data"
     demos_dir: str = "${data.root}/demos"
     cae_trials_dir: str = "${data.root}/cae_trials"

@@ -7,11 +7,11 @@ trials of ``collect.explorer`` on random catalogue objects (``cae_0000.h5``, ...
 :class:`~tactile_lfd.data.recorder.EpisodeRecorder` (atomic files and manifest).
 
 Seeds: episode ``i`` of a kind, try ``a``, has the seed
-``SeedSequence([cfg.seed, kind, i, a])``; it seeds the task (initial pose, pushes), the
+``SeedSequence([data.seed, kind, i, a])``; it seeds the task (initial pose, pushes), the
 demonstrator's variability and, for CAE trials, the object drawn.
 
 Resuming: an episode already in the folder's manifest is skipped if it was recorded with
-the same settings (a fingerprint of ``seed``, ``task``, ``tactile``, ``robot``, the
+the same settings (a fingerprint of ``data.seed``, ``task``, ``tactile``, ``robot``, the
 demonstrator and ``collect``, stored in its ``extra``); one recorded with other settings,
 or whose file is missing or unreadable, is recorded again. An interrupted collection thus
 continues where it stopped (episode files are atomic: a partial one never appears).
@@ -45,7 +45,7 @@ log = logging.getLogger(__name__)
 
 KIND_INDEX = {"demo": 0, "cae_trial": 1}
 PREFIX = {"demo": "demo", "cae_trial": "cae"}
-FINGERPRINT_KEYS = ("seed", "task", "tactile", "robot", "collect")
+FINGERPRINT_KEYS = ("task", "tactile", "robot", "collect")
 SETTINGS_KEYS = ("task", "tactile", "robot")  # stored in each episode's config attribute
 
 
@@ -81,6 +81,7 @@ def fingerprint(cfg: DictConfig) -> str:
     """A short hash of the settings that determine the collected episodes."""
     resolved = OmegaConf.to_container(cfg, resolve=True)
     payload = {key: resolved.get(key) for key in (*FINGERPRINT_KEYS, "demonstrator")}
+    payload["seed"] = resolved["data"]["seed"]
     payload["collect"] = {
         k: v for k, v in payload["collect"].items() if k not in ("workers", "progress")
     }
@@ -100,7 +101,7 @@ def record_episode(cfg: DictConfig, job: EpisodeJob) -> dict[str, Any]:
     dataset = Dataset(job.root, create=True)
     tries = cfg.collect.demo_attempts if job.kind == "demo" else 1
     for attempt in range(tries):
-        seed = episode_seed(cfg.seed, job.kind, job.index, attempt)
+        seed = episode_seed(cfg.data.seed, job.kind, job.index, attempt)
         outcome = _record_try(cfg, job, dataset, seed, attempt, keep=attempt == tries - 1)
         if outcome == "success" or job.kind != "demo":
             break

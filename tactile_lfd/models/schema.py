@@ -68,6 +68,8 @@ class EncoderConfig:
     batch_size: int = 32
     max_epochs: int = 20
     num_logged_images: int = 8
+    # seeds the CAE's training, apart from the job's ``seed`` (BC), so jobs can share it
+    seed: int = 0
 
 
 @dataclass

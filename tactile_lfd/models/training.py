@@ -160,7 +160,7 @@ def train_cae(
     """Train the tactile encoder on the frames of ``cfg.encoder.kinds`` episodes.
 
     Args:
-        cfg: The composed config (``encoder``, ``trainer``, ``logger``, ``train``, ``seed``).
+        cfg: The composed config (``encoder`` with its ``seed``, ``trainer``, ``logger``, ``train``).
         episodes: Processed episodes; those of other kinds are ignored.
         run_dir: The run directory; the stage writes into ``run_dir/cae``.
 
@@ -172,7 +172,7 @@ def train_cae(
     Raises:
         ValueError: If the images' size is not ``cfg.encoder.net.input_size``.
     """
-    pl.seed_everything(cfg.seed, workers=True)
+    pl.seed_everything(cfg.encoder.seed, workers=True)
     stage_dir = _stage_dir(run_dir, "cae")
     datamodule = TactileFramesDataModule(
         select_kinds(episodes, cfg.encoder.kinds),
