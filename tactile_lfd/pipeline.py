@@ -24,6 +24,7 @@ from typing import Any
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from rich.table import Table
 
+from tactile_lfd import stage_keys
 from tactile_lfd.data.atomic import write_json_atomic
 
 log = logging.getLogger(__name__)
@@ -75,41 +76,87 @@ def _collect_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> d
 def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.data.preprocess import preprocess_dataset
     from tactile_lfd.data.processed import read_info
+    from tactile_lfd.demos.collect import dataset_dirs
 
     out: dict[str, Any] = {"cached": True}
-    for kind, src in (("demos", cfg.data.demos_dir), ("cae_trials", cfg.data.cae_trials_dir)):
+    for kind, src in zip(("demos", "cae_trials"), dataset_dirs(cfg), strict=True):
         path, cached = preprocess_dataset(src, cfg.preprocess, cfg.data.cache_dir)
         out[kind] = {"path": str(path), "skipped": read_info(path).get("skipped", [])}
         out["cached"] = out["cached"] and cached
     return out
 
 
-def _processed(results: dict[str, Any], stage: str, *kinds: str) -> list[Any]:
+def _processed(results: dict[str, Any], stage: str, kind: str) -> tuple[str, list[Any]]:
+    """The key (file stem) and the episodes of a processed dataset of this run."""
     from tactile_lfd.data.processed import load_processed
 
-    paths = [_require(results, "preprocess", stage)[kind]["path"] for kind in kinds]
-    return [episode for path in paths for episode in load_processed(path)]
+    path = Path(_require(results, "preprocess", stage)[kind]["path"])
+    return path.stem, load_processed(path)
+
+
+def _cached(
+    cfg: DictConfig, run_dir: Path, stage: str, payload: dict[str, Any],
+    compute: Callable[[Path], dict[str, Any]],
+) -> dict[str, Any]:
+    """``compute`` through the artifact cache; its files linked into ``run_dir``."""
+    from tactile_lfd.artifacts import cached_artifact, link_into
+
+    artifact = cached_artifact(Path(cfg.data.cache_dir) / "stages", stage, payload, compute)
+    link_into(artifact, run_dir)
+    return {**artifact.results, "key": artifact.key, "cached": artifact.cached}
+
+
+def _resuming(cfg: DictConfig) -> DictConfig:
+    """``cfg`` with ``train.resume=true`` unless a checkpoint or run is named.
+
+    So an interrupted artifact continues from its own last checkpoint.
+    """
+    if cfg.train.resume is not False and cfg.train.resume is not None:
+        return cfg
+    resumed = cfg.copy()
+    resumed.train.resume = True
+    return resumed
 
 
 def _train_cae_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.models.training import train_cae
 
-    return train_cae(cfg, _processed(results, "train_cae", "cae_trials", "demos"), run_dir)
+    datasets = {kind: _processed(results, "train_cae", folder)
+                for kind, folder in (("cae_trial", "cae_trials"), ("demo", "demos"))}
+    keys = {kind: key for kind, (key, _) in datasets.items()}
+    episodes = [e for kind in cfg.encoder.kinds for e in datasets[kind][1]]
+    return _cached(cfg, run_dir, "train_cae", stage_keys.cae_payload(cfg, keys),
+                   lambda folder: train_cae(_resuming(cfg), episodes, folder))
 
 
 def _train_bc_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.models.training import load_encoder, train_bc
 
-    encoder = load_encoder(cfg, _require(results, "cae", "train_bc")["checkpoint"])
-    demos_path = Path(results["preprocess"]["demos"]["path"])
-    return train_bc(cfg, _processed(results, "train_bc", "demos"), encoder, run_dir,
-                    dataset_key=demos_path.stem)
+    cae = _require(results, "cae", "train_bc")
+    demos_key, demos = _processed(results, "train_bc", "demos")
+    demos = sorted(demos, key=lambda e: e.name)[: cfg.data.num_demos]
+
+    def compute(folder: Path) -> dict[str, Any]:
+        encoder = load_encoder(cfg, cae["checkpoint"])
+        return train_bc(_resuming(cfg), demos, encoder, folder,
+                        dataset_key=f"{demos_key}-{len(demos)}")
+
+    payload = stage_keys.bc_payload(cfg, cae.get("key", cae["checkpoint"]), demos_key)
+    return {**_cached(cfg, run_dir, "train_bc", payload, compute), "demos": len(demos)}
 
 
 def _evaluate_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.evaluation.runner import evaluate_stage
 
-    return evaluate_stage(cfg, run_dir, results)
+    if str(getattr(cfg.eval.agent, "value", cfg.eval.agent)) == "policy":
+        bc = results.get("bc") or {}
+        agent = {"bc": bc.get("key", bc.get("checkpoint"))}
+    else:
+        agent = {"expert": stage_keys.section(cfg, "demonstrator")}
+    out = _cached(cfg, run_dir, "evaluate", stage_keys.eval_payload(cfg, agent),
+                  lambda folder: evaluate_stage(cfg, folder, results))
+    out.pop("key")
+    return out
 
 
 def _report_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:

@@ -1,20 +1,25 @@
 """Collection: grasp demonstrations and CAE trials recorded in simulation, resumably.
 
 ``collect(cfg)`` records ``data.num_demos`` demonstrations of ``cfg.demonstrator`` on the
-configured task (``demo_0000.h5``, ... in ``data.demos_dir``) and ``data.num_cae_trials``
-trials of ``collect.explorer`` on random catalogue objects (``cae_0000.h5``, ... in
-``data.cae_trials_dir``), one HDF5 file per episode through
-:class:`~tactile_lfd.data.recorder.EpisodeRecorder` (atomic files and manifest).
+configured task (``demo_0000.h5``, ...) and ``data.num_cae_trials`` trials of
+``collect.explorer`` on random catalogue objects (``cae_0000.h5``, ...), one HDF5 file per
+episode through :class:`~tactile_lfd.data.recorder.EpisodeRecorder` (atomic files and
+manifest), each kind into a folder named by the fingerprint of its settings
+(:func:`dataset_dirs`): ``<data.demos_dir>/<key>/`` and ``<data.cae_trials_dir>/<key>/``.
+Jobs of a multirun that differ in anything else (fusion, the BC ``seed``, ...) share the
+folders; a lock per folder makes parallel jobs record each episode once.
 
 Seeds: episode ``i`` of a kind, try ``a``, has the seed
 ``SeedSequence([data.seed, kind, i, a])``; it seeds the task (initial pose, pushes), the
-demonstrator's variability and, for CAE trials, the object drawn.
+demonstrator's variability and, for CAE trials, the object drawn. The first ``n`` episodes
+do not depend on how many are asked for, so ``data.num_demos=10`` adds five to the default
+five, and a job asking for fewer uses the first ones.
 
 Resuming: an episode already in the folder's manifest is skipped if it was recorded with
-the same settings (a fingerprint of ``data.seed``, ``task``, ``tactile``, ``robot``, the
-demonstrator and ``collect``, stored in its ``extra``); one recorded with other settings,
-or whose file is missing or unreadable, is recorded again. An interrupted collection thus
-continues where it stopped (episode files are atomic: a partial one never appears).
+the same settings (the fingerprint, stored in its ``extra``); one recorded with other
+settings, or whose file is missing or unreadable, is recorded again. An interrupted
+collection thus continues where it stopped (episode files are atomic: a partial one never
+appears).
 """
 
 from __future__ import annotations
@@ -25,11 +30,13 @@ import logging
 import multiprocessing
 import time
 from collections.abc import Iterator
+from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from filelock import FileLock
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
@@ -45,8 +52,12 @@ log = logging.getLogger(__name__)
 
 KIND_INDEX = {"demo": 0, "cae_trial": 1}
 PREFIX = {"demo": "demo", "cae_trial": "cae"}
-FINGERPRINT_KEYS = ("task", "tactile", "robot", "collect")
 SETTINGS_KEYS = ("task", "tactile", "robot")  # stored in each episode's config attribute
+COLLECT_KEYS = {
+    "demo": ("demo_attempts", "record_privileged"),
+    "cae_trial": ("explorer", "cae_trial_time", "cae_objects", "record_privileged"),
+}
+"""The ``collect`` settings each kind's episodes depend on."""
 
 
 @dataclass(frozen=True)
@@ -77,15 +88,33 @@ def episode_seed(base: int, kind: str, index: int, attempt: int = 0) -> int:
     return int(sequence.generate_state(1)[0])
 
 
-def fingerprint(cfg: DictConfig) -> str:
-    """A short hash of the settings that determine the collected episodes."""
+def fingerprint(cfg: DictConfig, kind: str) -> str:
+    """A short hash of the settings that determine the collected episodes of ``kind``.
+
+    Both kinds depend on ``data.seed``, ``data.compression``, ``task``, ``tactile`` and
+    ``robot``; demonstrations also on ``demonstrator``, CAE trials on ``collect.explorer``
+    (:data:`COLLECT_KEYS`). Counts, workers and progress bars do not count.
+    """
     resolved = OmegaConf.to_container(cfg, resolve=True)
-    payload = {key: resolved.get(key) for key in (*FINGERPRINT_KEYS, "demonstrator")}
-    payload["seed"] = resolved["data"]["seed"]
-    payload["collect"] = {
-        k: v for k, v in payload["collect"].items() if k not in ("workers", "progress")
-    }
+    payload = {key: resolved.get(key) for key in SETTINGS_KEYS}
+    payload["data"] = {k: resolved["data"][k] for k in ("seed", "compression")}
+    payload["collect"] = {k: resolved["collect"][k] for k in COLLECT_KEYS[kind]}
+    if kind == "demo":
+        payload["demonstrator"] = resolved["demonstrator"]
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def dataset_dirs(cfg: DictConfig) -> tuple[Path, Path]:
+    """The folders of the demonstrations and of the CAE trials.
+
+    With ``data.source=sim``: ``<data.demos_dir>/<fingerprint>`` and
+    ``<data.cae_trials_dir>/<fingerprint>`` (module docstring); with ``recorded``: the two
+    folders themselves, which hold imported episodes.
+    """
+    demos_dir, cae_dir = Path(cfg.data.demos_dir), Path(cfg.data.cae_trials_dir)
+    if cfg.data.source != "sim":
+        return demos_dir, cae_dir
+    return demos_dir / fingerprint(cfg, "demo"), cae_dir / fingerprint(cfg, "cae_trial")
 
 
 def record_episode(cfg: DictConfig, job: EpisodeJob) -> dict[str, Any]:
@@ -171,12 +200,12 @@ def _recorded_with(dataset: Dataset, name: str, expected: str) -> bool:
 
 def plan(cfg: DictConfig, demos_dir: Path, cae_dir: Path) -> tuple[list[EpisodeJob], int]:
     """The episodes still to record, and how many are already there."""
-    key = fingerprint(cfg)
     jobs, done = [], 0
     for kind, root, count in (
         ("demo", demos_dir, cfg.data.num_demos),
         ("cae_trial", cae_dir, cfg.data.num_cae_trials),
     ):
+        key = fingerprint(cfg, kind)
         dataset = Dataset(root, create=True)
         dataset.recover()
         for index in range(count):
@@ -209,8 +238,8 @@ def collect(
 
     Args:
         cfg: The composed config.
-        dst_dir: Folder for ``demos/`` and ``cae_trials/``; ``None``: ``data.demos_dir``
-            and ``data.cae_trials_dir``.
+        dst_dir: Folder for ``demos/`` and ``cae_trials/``; ``None``: the keyed folders of
+            :func:`dataset_dirs`.
         max_new: Stop after recording this many episodes (``None``: all missing).
 
     Returns:
@@ -220,9 +249,20 @@ def collect(
     """
     start = time.perf_counter()
     if dst_dir is None:
-        demos_dir, cae_dir = Path(cfg.data.demos_dir), Path(cfg.data.cae_trials_dir)
+        demos_dir, cae_dir = dataset_dirs(cfg)
     else:
         demos_dir, cae_dir = Path(dst_dir) / "demos", Path(dst_dir) / "cae_trials"
+    with ExitStack() as locks:
+        for folder in (demos_dir, cae_dir):
+            folder.parent.mkdir(parents=True, exist_ok=True)
+            locks.enter_context(FileLock(f"{folder}.lock"))
+        return _collect_into(cfg, demos_dir, cae_dir, max_new, start)
+
+
+def _collect_into(
+    cfg: DictConfig, demos_dir: Path, cae_dir: Path, max_new: int | None, start: float
+) -> dict[str, Any]:
+    """:func:`collect` once its folders are locked."""
     jobs, skipped = plan(cfg, demos_dir, cae_dir)
     jobs = jobs[:max_new] if max_new is not None else jobs
     results = []

@@ -160,7 +160,8 @@ def train_cae(
     """Train the tactile encoder on the frames of ``cfg.encoder.kinds`` episodes.
 
     Args:
-        cfg: The composed config (``encoder`` with its ``seed``, ``trainer``, ``logger``, ``train``).
+        cfg: The composed config (``encoder`` with its ``seed``, ``trainer``, ``logger``,
+            ``train``).
         episodes: Processed episodes; those of other kinds are ignored.
         run_dir: The run directory; the stage writes into ``run_dir/cae``.
 
