@@ -1,7 +1,9 @@
 """Hydra entry point: compose ``conf/`` and run the selected stages.
 
 Examples: ``python run.py`` (every stage on the embedded default), ``python run.py
-stage=preview`` (one stage), ``python run.py -m seed=0,1,2`` (a multirun).
+stage=preview`` (one stage), ``python run.py -m fusion=tile,flatten seed=0,1,2`` (a
+multirun), ``python run.py -m experiment=comparison`` (the study),
+``python run.py -m hparams_search=bc_optuna`` (a sweep).
 """
 
 import hydra
@@ -13,14 +15,15 @@ register_configs()
 
 
 @hydra.main(version_base="1.3", config_path="conf", config_name="config")
-def main(cfg: DictConfig) -> None:
-    """Run the stages ``cfg.stage`` names in this job's Hydra run directory."""
-    from hydra.core.hydra_config import HydraConfig
-    from rich.console import Console
+def main(cfg: DictConfig) -> float | None:
+    """Run the stages ``cfg.stage`` names in this job's Hydra run directory.
 
-    from tactile_lfd.pipeline import run_stages, summary
+    Returns:
+        ``results.json`` at ``cfg.optimized_metric``, for a sweeper (else ``None``).
+    """
+    from tactile_lfd.jobs import JobContext, run_job
 
-    Console().print(summary(run_stages(cfg, HydraConfig.get().runtime.output_dir)))
+    return run_job(cfg, JobContext.from_hydra())
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ defaults:
   # only valid fusion x policy pairs have a file in conf/policy/combination/
   - policy/combination: ${fusion}_${policy}
   - trainer: cpu
-  - logger: csv
+  - logger: default
   - data: sim
   - preprocess: cpu
   - importer: rosbag
@@ -18,22 +18,20 @@ defaults:
   # the CAE trials' explorer: the same group, placed at collect.explorer
   - demonstrator@collect.explorer: random_contact
   - eval: default
+  # the comparison study's network variants (proposed = tile + conv_fcn, the paper's)
+  - variant: proposed
   - _self_
-  - experiment: null
+  # the scale: quick (CPU, minutes) or paper (GPU); comparison = the study's multirun
+  - experiment: quick
+  # a sweeper over this config: python run.py -m hparams_search=bc_optuna
+  - hparams_search: null
 
+# seeds the BC training of this job (collection: data.seed; the CAE: encoder.seed)
 seed: 0
 # null = the study (collect .. report); or one name (stage=preview) or a list
 stage: null
-
-# The CPU scale of the embedded default, over the groups' values (an experiment= file, which
-# comes after, may change it): a 128x128 inner camera instead of the TacTip's 640x480 (a
-# 640x480 demonstration is ~0.8 GB of frames), binary images at preprocess.image_size=64,
-# and 3 CAE epochs (epoch 1 already reaches val MSE 0.009 / SSIM 0.97 on this data).
-tactile:
-  width: 128
-  height: 128
-encoder:
-  max_epochs: 3
+# the results.json key a job returns to a sweeper (conf/hparams_search/); null: none
+optimized_metric: null
 
 hydra:
   run:
@@ -43,3 +41,9 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  callbacks:
+    # after a multirun: <sweep dir>/failures.json and the comparison report
+    sweep_report:
+      _target_: tactile_lfd.sweep_callbacks.SweepReport
+      report: true
+      fail_on_error: true

@@ -54,6 +54,8 @@ class Config:
     """Everything ``run.py`` composes.
 
     ``stage`` is ``null`` (the study's stages), one stage name, or a list of names.
+    ``optimized_metric`` is the dotted key of ``results.json`` a job returns to a sweeper
+    (``bc.val_loss``, ``eval.initial_pose.success_rate``; ``conf/hparams_search/``).
     """
 
     task: TaskConfig = field(default_factory=TaskConfig)
@@ -74,6 +76,7 @@ class Config:
     eval: EvalConfig = field(default_factory=EvalConfig)
     seed: int = 0
     stage: Any = None
+    optimized_metric: str | None = None
 
 
 def register_configs() -> None:

@@ -4,7 +4,8 @@ A stage is a function ``(cfg, run_dir) -> dict``. What it returns is stored in
 ``results.json`` under the stage's results key (``cae``, ``bc``, ``eval``, ... or the stage
 name), next to ``stages.<name>.seconds`` and ``stages.<name>.cached`` (a stage reports
 ``cached: True`` when it reused an artifact instead of computing it). ``results.json`` is
-rewritten atomically after every stage, so an interrupted run keeps what finished.
+rewritten atomically after every stage, so an interrupted run keeps what finished; a
+stage that fails adds ``error`` (``stage``, ``type``, ``message``) before the error goes on.
 
 ``stage=null`` (the default) runs the study: ``collect``, ``preprocess``, ``train_cae``,
 ``train_bc``, ``evaluate``, ``report``. ``import`` (real recordings -> episodes) and
@@ -86,12 +87,15 @@ def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -
     return out
 
 
-def _processed(results: dict[str, Any], stage: str, kind: str) -> tuple[str, list[Any]]:
-    """The key (file stem) and the episodes of a processed dataset of this run."""
+def _processed(results: dict[str, Any], stage: str, kind: str) -> Path:
+    """The processed dataset ``kind`` of this run (its file stem is its key)."""
+    return Path(_require(results, "preprocess", stage)[kind]["path"])
+
+
+def _load(path: Path) -> list[Any]:
     from tactile_lfd.data.processed import load_processed
 
-    path = Path(_require(results, "preprocess", stage)[kind]["path"])
-    return path.stem, load_processed(path)
+    return load_processed(path)
 
 
 def _cached(
@@ -121,28 +125,32 @@ def _resuming(cfg: DictConfig) -> DictConfig:
 def _train_cae_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.models.training import train_cae
 
-    datasets = {kind: _processed(results, "train_cae", folder)
-                for kind, folder in (("cae_trial", "cae_trials"), ("demo", "demos"))}
-    keys = {kind: key for kind, (key, _) in datasets.items()}
-    episodes = [e for kind in cfg.encoder.kinds for e in datasets[kind][1]]
-    return _cached(cfg, run_dir, "train_cae", stage_keys.cae_payload(cfg, keys),
-                   lambda folder: train_cae(_resuming(cfg), episodes, folder))
+    paths = {kind: _processed(results, "train_cae", folder)
+             for kind, folder in (("cae_trial", "cae_trials"), ("demo", "demos"))}
+
+    def compute(folder: Path) -> dict[str, Any]:
+        episodes = [e for kind in cfg.encoder.kinds for e in _load(paths[kind])]
+        return train_cae(_resuming(cfg), episodes, folder)
+
+    payload = stage_keys.cae_payload(cfg, {kind: path.stem for kind, path in paths.items()})
+    return _cached(cfg, run_dir, "train_cae", payload, compute)
 
 
 def _train_bc_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.models.training import load_encoder, train_bc
 
     cae = _require(results, "cae", "train_bc")
-    demos_key, demos = _processed(results, "train_bc", "demos")
-    demos = sorted(demos, key=lambda e: e.name)[: cfg.data.num_demos]
+    demos_path = _processed(results, "train_bc", "demos")
 
     def compute(folder: Path) -> dict[str, Any]:
+        demos = sorted(_load(demos_path), key=lambda e: e.name)[: cfg.data.num_demos]
         encoder = load_encoder(cfg, cae["checkpoint"])
-        return train_bc(_resuming(cfg), demos, encoder, folder,
-                        dataset_key=f"{demos_key}-{len(demos)}")
+        out = train_bc(_resuming(cfg), demos, encoder, folder,
+                       dataset_key=f"{demos_path.stem}-{len(demos)}")
+        return {**out, "demos": [e.name for e in demos]}
 
-    payload = stage_keys.bc_payload(cfg, cae.get("key", cae["checkpoint"]), demos_key)
-    return {**_cached(cfg, run_dir, "train_bc", payload, compute), "demos": len(demos)}
+    payload = stage_keys.bc_payload(cfg, cae.get("key", cae["checkpoint"]), demos_path.stem)
+    return _cached(cfg, run_dir, "train_bc", payload, compute)
 
 
 def _evaluate_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
@@ -215,7 +223,13 @@ def run_stages(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     for name in selected_stages(cfg.stage):
         log.info("stage %s", name)
         start = time.perf_counter()
-        out = STAGES[name].fn(cfg, run_dir, results)
+        try:
+            out = STAGES[name].fn(cfg, run_dir, results)
+        except Exception as error:
+            results["error"] = {"stage": name, "type": type(error).__name__,
+                                "message": str(error)}
+            write_json_atomic(run_dir / "results.json", results)
+            raise
         cached = bool(out.pop("cached", False))
         results[STAGES[name].results_key] = out
         results["stages"][name] = {"seconds": time.perf_counter() - start, "cached": cached}

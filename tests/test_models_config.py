@@ -84,23 +84,38 @@ def test_wandb_mode_follows_the_environment(compose_cfg, monkeypatch):
     assert compose_cfg("logger=wandb").logger.wandb.mode == "online"
 
 
-@pytest.mark.parametrize("experiment", options("experiment"))
-def test_every_experiment_composes_and_builds(compose_cfg, experiment):
-    cfg = compose_cfg(f"experiment={experiment}")
-    assert build_bc_net(cfg, (16, 16, 16))
+@pytest.mark.parametrize("group", ["experiment", "variant"])
+def test_every_experiment_and_variant_composes_and_builds(compose_cfg, group):
+    for option in options(group):
+        cfg = compose_cfg(f"{group}={option}")
+        assert build_bc_net(cfg, (16, 16, 16))
 
 
-def test_experiments_are_the_deltas_they_claim(compose_cfg):
-    paper = compose_cfg("experiment=paper")
-    assert (paper.fusion.name, paper.policy.name) == ("tile", "conv_fcn")
-    assert paper.policy.tactile._target_.endswith("LiveTactile")
-    frozen = compose_cfg("experiment=baseline_frozen_tactile")
+def test_variants_are_the_deltas_they_claim(compose_cfg):
+    proposed = compose_cfg("variant=proposed")
+    assert (proposed.fusion.name, proposed.policy.name) == ("tile", "conv_fcn")
+    assert proposed.policy.tactile._target_.endswith("LiveTactile")
+    frozen = compose_cfg("variant=frozen_tactile")
     assert frozen.policy.tactile._target_.endswith("FrozenTactile")
     assert (frozen.fusion.name, frozen.policy.name) == ("tile", "conv_fcn")
-    proprio = compose_cfg("experiment=baseline_proprio_fcn")
+    proprio = compose_cfg("variant=proprio_only")
     assert (proprio.fusion.name, proprio.policy.name) == ("proprio_only", "fcn")
-    flatten = compose_cfg("experiment=ablation_flatten")
+    flatten = compose_cfg("variant=flatten")
     assert (flatten.fusion.name, flatten.policy.name) == ("flatten", "fcn")
+
+
+def test_quick_is_the_default_scale_and_paper_the_papers(compose_cfg):
+    default, quick = compose_cfg(), compose_cfg("experiment=quick")
+    assert default == quick
+    assert (quick.tactile.width, quick.preprocess.image_size, quick.encoder.max_epochs) == (
+        128, 64, 3)
+    paper = compose_cfg("experiment=paper")
+    assert (paper.tactile.width, paper.tactile.height, paper.preprocess.image_size) == (
+        640, 480, 256)
+    assert (paper.data.num_demos, paper.data.num_cae_trials) == (5, 20)
+    assert (paper.encoder.max_epochs, paper.policy.max_epochs) == (100, 1000)
+    assert paper.trainer.accelerator == "gpu"
+    assert compose_cfg("experiment=paper", "trainer=cpu").trainer.accelerator == "cpu"
 
 
 def test_invalid_pair_fails_at_compose_time_listing_the_valid_ones(compose_cfg):
@@ -119,7 +134,7 @@ def test_invalid_pair_fails_at_compose_time_listing_the_valid_ones(compose_cfg):
         (["logger=csv", "logger.csv.nme=x"], "logger.csv.nme"),
         # conv_channels belongs to the conv_fcn head's schema only
         (
-            ["experiment=ablation_flatten", "policy.head.conv_channels=[4]"],
+            ["variant=flatten", "policy.head.conv_channels=[4]"],
             "policy.head.conv_channels",
         ),
     ],

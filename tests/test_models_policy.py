@@ -40,11 +40,9 @@ def act(policy, episode, t, proprio=None):
     )
 
 
-@pytest.mark.parametrize(
-    "experiment", [None, "baseline_frozen_tactile", "baseline_proprio_fcn", "ablation_flatten"]
-)
-def test_act_matches_the_training_path(compose_cfg, demos, experiment):
-    policy, data = build(compose_cfg, demos, *([f"experiment={experiment}"] if experiment else []))
+@pytest.mark.parametrize("variant", ["proposed", "frozen_tactile", "proprio_only", "flatten"])
+def test_act_matches_the_training_path(compose_cfg, demos, variant):
+    policy, data = build(compose_cfg, demos, f"variant={variant}")
     item = data.datasets["train"][1]  # frame 1 of the first training episode
     first = next(e for e in demos if e.name == data.split_names["train"][0])
     with torch.no_grad():
@@ -59,7 +57,7 @@ def test_act_matches_the_training_path(compose_cfg, demos, experiment):
 
 
 def test_frozen_touch_holds_the_first_frame_until_reset(compose_cfg, demos):
-    policy, _ = build(compose_cfg, demos, "experiment=baseline_frozen_tactile")
+    policy, _ = build(compose_cfg, demos, "variant=frozen_tactile")
     episode, proprio = demos[0], demos[0].proprio[0]
     policy.reset()
     start = act(policy, episode, 0, proprio)

@@ -55,17 +55,16 @@ def test_cae_fast_dev_run(tiny_cfg, episodes, tmp_path):
 
 
 @pytest.mark.parametrize(
-    "experiment,input_shape,bottleneck",
+    "variant,input_shape,bottleneck",
     [
-        (None, [46, 16, 16], [1, 8, 8]),
-        ("baseline_frozen_tactile", [46, 16, 16], [1, 8, 8]),
-        ("baseline_proprio_fcn", [12], [256]),
-        ("ablation_flatten", [2 * 16**3 + 14], [256]),
+        ("proposed", [46, 16, 16], [1, 8, 8]),
+        ("frozen_tactile", [46, 16, 16], [1, 8, 8]),
+        ("proprio_only", [12], [256]),
+        ("flatten", [2 * 16**3 + 14], [256]),
     ],
 )
-def test_bc_fast_dev_run(tiny_cfg, episodes, tmp_path, experiment, input_shape, bottleneck):
-    experiments = [f"experiment={experiment}"] if experiment else []
-    cfg = tiny_cfg("trainer.fast_dev_run=true", *experiments)
+def test_bc_fast_dev_run(tiny_cfg, episodes, tmp_path, variant, input_shape, bottleneck):
+    cfg = tiny_cfg("trainer.fast_dev_run=true", f"variant={variant}")
     results = train_bc(cfg, episodes, fresh_encoder(cfg), tmp_path)
     assert results["input_shape"] == input_shape and results["bottleneck_shape"] == bottleneck
     assert results["val_loss"] > 0 and results["test_loss"] > 0

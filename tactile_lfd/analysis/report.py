@@ -1,8 +1,10 @@
 """The comparison report of a run or a multirun: ``write_report(dir) -> (html, md)``.
 
 Contents: a table of every job's overrides and results (success rates with Wilson 95 %
-intervals per protocol; CAE and BC losses), failure reasons, per-object / per-direction
-rates, a success-rate bar chart with error bars, loss curves from the CSV loggers'
+intervals per protocol; CAE and BC losses), the same pooled over seeds per variant (for a
+multirun over ``seed``), the jobs that failed and their errors, failure reasons,
+per-object / per-direction rates, a success-rate bar chart with error bars, loss curves from
+the CSV loggers'
 ``metrics.csv``, the PNG figures found in each job (CAE reconstructions, tactile frames,
 saliency maps) and links to its videos. ``report.html`` embeds everything;
 ``report.md`` links the figures, written to ``report_files/``.
@@ -16,6 +18,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from tactile_lfd.analysis.report_figures import loss_curves, success_rate_chart
 from tactile_lfd.analysis.report_jobs import REPORT_FILES, Job, find_jobs
 from tactile_lfd.analysis.report_render import (
@@ -27,6 +31,7 @@ from tactile_lfd.analysis.report_render import (
     render_html,
     render_markdown,
 )
+from tactile_lfd.evaluation.metrics import wilson_interval
 from tactile_lfd.evaluation.schema import ProtocolName
 
 SCALARS = (("cae", "val_mse"), ("cae", "val_ssim"), ("bc", "val_loss"), ("bc", "test_loss"))
@@ -87,6 +92,52 @@ def groups_table(jobs: Sequence[Job], protocols: Sequence[str]) -> Table:
     return Table(["job", "protocol", "object / direction", "success rate"], rows)
 
 
+def without_seed(job: Job) -> str:
+    """A job's overrides without ``seed=``: the variant its seeds repeat."""
+    return " ".join(o for o in job.overrides if not o.startswith("seed=")) or "default"
+
+
+def pooled_table(jobs: Sequence[Job], protocols: Sequence[str]) -> Table:
+    """One row per variant (jobs differing only in ``seed``): seeds pooled.
+
+    Each cell: the pooled success rate with its Wilson 95 % interval over all the seeds'
+    episodes, and the mean +- std of the per-seed rates; BC test loss as mean +- std.
+    """
+    variants: dict[str, list[Job]] = {}
+    for job in jobs:
+        variants.setdefault(without_seed(job), []).append(job)
+    rows = []
+    for name, group in variants.items():
+        cells = []
+        for protocol in protocols:
+            entries = [j.evaluation[p] for j in group for p in [protocol] if p in j.evaluation]
+            if not entries:
+                cells.append("-")
+                continue
+            successes = sum(e["successes"] for e in entries)
+            episodes = sum(e["episodes"] for e in entries)
+            low, high = wilson_interval(successes, episodes)
+            rates = np.array([e["success_rate"] for e in entries])
+            cells.append(f"{successes / episodes:.2f} [{low:.2f}, {high:.2f}] "
+                         f"({successes}/{episodes}); {rates.mean():.2f} +- {rates.std():.2f}")
+        losses = np.array([v for j in group
+                           if isinstance(v := (j.results.get("bc") or {}).get("test_loss"),
+                                         int | float)])
+        loss = f"{losses.mean():.4g} +- {losses.std():.2g}" if len(losses) else "-"
+        rows.append([name, str(len(group)), *cells, loss])
+    return Table(["variant", "seeds", *protocols, "bc.test_loss"], rows)
+
+
+def errors_table(jobs: Sequence[Job]) -> Table:
+    """One row per failed job: the stage, the error type and message."""
+    rows = [
+        [job.name, " ".join(job.overrides) or "-", error.get("stage", "-"),
+         f"{error.get('type', '')}: {error.get('message', '')}"[:300]]
+        for job in jobs if (error := job.results.get("error"))
+    ]
+    return Table(["job", "overrides", "stage", "error"], rows)
+
+
 def _relative(path: Path, root: Path) -> str:
     return Path(os.path.relpath(path, root)).as_posix()
 
@@ -112,6 +163,11 @@ def build_blocks(jobs: Sequence[Job], root: Path, files: Path) -> list[Block]:
     """The whole report's blocks (module docstring)."""
     protocols = protocols_of(jobs)
     blocks: list[Block] = [Heading("Results"), results_table(jobs, protocols)]
+    if len({without_seed(j) for j in jobs}) < len(jobs) and protocols:
+        blocks += [Heading("By variant, seeds pooled"), pooled_table(jobs, protocols)]
+    errors = errors_table(jobs)
+    if errors.rows:
+        blocks += [Heading("Failed jobs"), errors]
     if protocols:
         chart = success_rate_chart(jobs, protocols)
         (files / "success_rates.png").write_bytes(chart)

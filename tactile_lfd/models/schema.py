@@ -184,13 +184,17 @@ class TensorBoardLoggerConfig:
 
 @dataclass
 class WandbLoggerConfig:
-    """``WandbLogger``; ``mode`` follows ``WANDB_MODE`` and is ``offline`` when it is unset."""
+    """``WandbLogger``; ``mode`` follows ``WANDB_MODE`` and is ``offline`` when it is unset.
+
+    ``group`` and ``tags`` left ``null`` become the job's experiment and its overrides
+    (:func:`tactile_lfd.jobs.fill_tracking`).
+    """
 
     _target_: str = "pytorch_lightning.loggers.WandbLogger"
     project: str = "tactile_lfd"
     entity: str | None = None
     group: str | None = None
-    tags: list[str] = field(default_factory=list)
+    tags: list[str] | None = None
     mode: str = "${oc.env:WANDB_MODE,offline}"
     log_model: bool = False
 

@@ -1,5 +1,0 @@
-# @package _global_
-# Ablation (section III-D): flatten the latent maps instead of tiling the vector over them.
-defaults:
-  - override /fusion: flatten
-  - override /policy: fcn

@@ -1,0 +1,15 @@
+# @package _global_
+# The comparison study (section IV-F) as one multirun at the CPU scale of experiment=quick:
+# the proposed network, flatten fusion, frozen touch and a proprio-only FCN, 3 seeds each,
+# plus the proposed network's data-efficiency curve (1, 2, 5, 10, 20 demonstrations).
+#   python run.py -m experiment=comparison
+# The jobs share the collected data and the CAE (cached artifacts); the sweep's report
+# (report.html in the sweep directory) compares them.
+defaults:
+  - quick
+
+hydra:
+  sweeper:
+    params:
+      variant: proposed,flatten,frozen_tactile,proprio_only,demos_1,demos_2,demos_10,demos_20
+      seed: 0,1,2

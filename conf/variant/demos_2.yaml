@@ -1,0 +1,4 @@
+# @package _global_
+# Data efficiency (experiment=comparison): the proposed network trained on 2 demonstration(s).
+data:
+  num_demos: 2

@@ -1,0 +1,68 @@
+"""What each cached stage's artifact depends on: the payloads hashed into its key.
+
+A payload holds the resolved config sections the stage reads and the keys of the artifacts
+it consumes, and nothing else (no logger, worker counts or progress bars), so that jobs
+differing only elsewhere share the artifact (:mod:`tactile_lfd.artifacts`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+RUNTIME_ONLY = {
+    "train": ("resume", "num_workers", "latent_cache_dir"),
+    "eval": ("workers", "start_method", "torch_threads", "progress"),
+}
+"""Keys of a section that change how a stage runs, not what it computes."""
+
+
+def section(cfg: DictConfig, name: str) -> Any:
+    """The resolved config section ``name``, without its :data:`RUNTIME_ONLY` keys."""
+    value = OmegaConf.to_container(cfg[name], resolve=True, enum_to_str=True)
+    if isinstance(value, dict):
+        value = {k: v for k, v in value.items() if k not in RUNTIME_ONLY.get(name, ())}
+    return value
+
+
+def training(cfg: DictConfig) -> dict[str, Any]:
+    """What both training stages depend on besides their own group: trainer and train."""
+    return {"trainer": section(cfg, "trainer"), "train": section(cfg, "train")}
+
+
+def cae_payload(cfg: DictConfig, datasets: dict[str, str]) -> dict[str, Any]:
+    """The CAE's: ``encoder`` (with its seed), the training settings, its datasets.
+
+    Args:
+        cfg: The composed config.
+        datasets: The processed datasets' keys by kind (``demo``, ``cae_trial``); only the
+            kinds of ``encoder.kinds`` count.
+    """
+    kinds = {kind: datasets[kind] for kind in cfg.encoder.kinds}
+    return {"encoder": section(cfg, "encoder"), **training(cfg), "datasets": kinds}
+
+
+def bc_payload(cfg: DictConfig, cae_key: str, demos_key: str) -> dict[str, Any]:
+    """The BC network's: ``fusion``, ``policy``, ``seed``, demos used, the CAE, training."""
+    return {
+        "fusion": section(cfg, "fusion"),
+        "policy": section(cfg, "policy"),
+        "seed": cfg.seed,
+        "num_demos": cfg.data.num_demos,
+        "cae": cae_key,
+        "demos": demos_key,
+        **training(cfg),
+    }
+
+
+def eval_payload(cfg: DictConfig, agent_key: dict[str, Any]) -> dict[str, Any]:
+    """The evaluation's: ``eval``, the simulation and preprocessing, and the agent.
+
+    Args:
+        cfg: The composed config.
+        agent_key: What identifies the agent: the BC artifact's key for the policy, the
+            ``demonstrator`` section for the expert.
+    """
+    sim = {name: section(cfg, name) for name in ("task", "tactile", "robot", "preprocess")}
+    return {"eval": section(cfg, "eval"), **sim, "agent": agent_key}
