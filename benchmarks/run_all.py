@@ -25,6 +25,7 @@ TITLES = {
     "collect": "Collecting the default dataset (issue 3)",
     "models": "CAE and BC training (issue 4)",
     "eval": "Closed-loop evaluation (issue 5)",
+    "pipeline": "The whole run, `python run.py` (issue 5)",
 }
 
 
