@@ -136,6 +136,26 @@ def _train_cae_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) ->
     return _cached(cfg, run_dir, "train_cae", payload, compute)
 
 
+def _bc_demos(cfg: DictConfig, episodes: list[Any]) -> tuple[list[Any], list[Any]]:
+    """The demonstrations BC trains on and those held out for val/test.
+
+    Simulated data: the first ``data.num_demos`` and the ``data.num_heldout_demos`` of
+    :func:`~tactile_lfd.demos.collect.demo_indices`; recorded data (no held-out demos):
+    the first ``num_demos`` by name, split by ``policy.split``'s fractions.
+    """
+    from tactile_lfd.demos.collect import PREFIX, demo_indices
+
+    if cfg.data.num_heldout_demos == 0:
+        return sorted(episodes, key=lambda e: e.name)[: cfg.data.num_demos], []
+    by_name = {e.name: e for e in episodes}
+    indices = demo_indices(cfg)
+    chosen = {part: [f"{PREFIX['demo']}_{i:04d}" for i in ids] for part, ids in indices.items()}
+    missing = [n for names in chosen.values() for n in names if n not in by_name]
+    if missing:
+        raise ValueError(f"the processed demos lack {missing}: run collect and preprocess")
+    return [by_name[n] for n in chosen["train"]], [by_name[n] for n in chosen["heldout"]]
+
+
 def _train_bc_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.models.training import load_encoder, train_bc
 
@@ -143,11 +163,11 @@ def _train_bc_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
     demos_path = _processed(results, "train_bc", "demos")
 
     def compute(folder: Path) -> dict[str, Any]:
-        demos = sorted(_load(demos_path), key=lambda e: e.name)[: cfg.data.num_demos]
+        demos, heldout = _bc_demos(cfg, _load(demos_path))
         encoder = load_encoder(cfg, cae["checkpoint"])
-        out = train_bc(_resuming(cfg), demos, encoder, folder,
-                       dataset_key=f"{demos_path.stem}-{len(demos)}")
-        return {**out, "demos": [e.name for e in demos]}
+        out = train_bc(_resuming(cfg), demos, encoder, folder, heldout=heldout,
+                       dataset_key=f"{demos_path.stem}-{len(demos)}-{len(heldout)}")
+        return {**out, "demos": [e.name for e in demos], "heldout": [e.name for e in heldout]}
 
     payload = stage_keys.bc_payload(cfg, cae.get("key", cae["checkpoint"]), demos_path.stem)
     return _cached(cfg, run_dir, "train_bc", payload, compute)

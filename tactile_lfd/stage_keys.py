@@ -50,6 +50,7 @@ def bc_payload(cfg: DictConfig, cae_key: str, demos_key: str) -> dict[str, Any]:
         "policy": section(cfg, "policy"),
         "seed": cfg.seed,
         "num_demos": cfg.data.num_demos,
+        "num_heldout_demos": cfg.data.num_heldout_demos,
         "cae": cae_key,
         "demos": demos_key,
         **training(cfg),

@@ -13,6 +13,7 @@ SMALL = (
     "tactile.height=32",
     "collect.progress=false",
     "data.num_demos=2",
+    "data.num_heldout_demos=0",
     "data.num_cae_trials=2",
     "task.hold_duration=0.2",
     "collect.cae_trial_time=0.5",
@@ -41,6 +42,15 @@ def test_writes_whole_episodes_and_a_manifest(compose_cfg, tmp_path):
             assert f.meta.seed == episode_seed(0, "demo", int(name[-4:]), f.meta.extra["attempt"])
     with EpisodeFile(tmp_path / "cae_trials" / "cae_0000.h5") as f:
         assert f.meta.kind == "cae_trial" and f.meta.demonstrator == "random_contact"
+
+
+def test_heldout_demos_stay_apart_and_more_demos_extend_the_first(compose_cfg, tmp_path):
+    small = (*SMALL, "data.num_cae_trials=0", "data.num_heldout_demos=1")
+    collect(compose_cfg(*small, "data.num_demos=1"), tmp_path)
+    assert _names(tmp_path / "demos") == ["demo_0000", "demo_1000"]
+    more = collect(compose_cfg(*small, "data.num_demos=2"), tmp_path)
+    assert (more["recorded"], more["skipped"]) == (1, 2)
+    assert _names(tmp_path / "demos") == ["demo_0000", "demo_0001", "demo_1000"]
 
 
 def test_resumes_after_an_interruption(compose_cfg, tmp_path):

@@ -5,7 +5,7 @@ import pytest
 import torch
 from hydra.utils import instantiate
 
-from tactile_lfd.models.datamodules import DemoDataModule, split_by_episode
+from tactile_lfd.models.datamodules import DemoDataModule, heldout_split, split_by_episode
 from tactile_lfd.models.latents import encode_episodes
 from tactile_lfd.models.policy import Policy
 from tactile_lfd.models.schema import SplitConfig
@@ -89,6 +89,17 @@ def test_split_is_by_episode_and_reproducible():
     assert split == split_by_episode(names, 0.2, 0.2, seed=3)
     with pytest.raises(ValueError, match="2 episodes"):
         split_by_episode(names[:2], 0.5, 0.5, seed=0)
+
+
+def test_heldout_demos_validate_and_test_and_are_never_trained_on():
+    names = ["demo_0000", "demo_0001", "demo_1000", "demo_1001"]
+    split = heldout_split(names, ["demo_1000", "demo_1001"])
+    assert split == {"train": ["demo_0000", "demo_0001"], "val": ["demo_1000"],
+                     "test": ["demo_1001"]}
+    with pytest.raises(ValueError, match="demo_1002"):
+        heldout_split(names, ["demo_1002"])
+    with pytest.raises(ValueError, match="none is left"):
+        heldout_split(names[:1], names[:1])
 
 
 def test_datamodule_never_mixes_frames_of_one_episode(compose_cfg, demos):

@@ -9,9 +9,9 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["tactile.width=64", "tactile.height=48", "preprocess.image_size=32",
-        "encoder=cae_small", "data.num_demos=3", "data.num_cae_trials=2",
+        "encoder=cae_small", "data.num_demos=1", "data.num_cae_trials=2",
         "collect.cae_trial_time=0.5", "encoder.max_epochs=1", "policy.max_epochs=1",
-        "policy.split.test_fraction=0", "collect.progress=false"]
+        "collect.progress=false"]
 TRAIN = "stage=[collect,preprocess,train_cae,train_bc]"
 
 
@@ -39,6 +39,9 @@ def test_parallel_jobs_collect_and_train_the_cae_once(tmp_path):
     assert sorted(j["stages"]["train_cae"]["cached"] for j in jobs) == [False, True]
     assert sorted(j["stages"]["collect"]["cached"] for j in jobs) == [False, True]
     assert jobs[0]["bc"]["key"] != jobs[1]["bc"]["key"]
+    assert (jobs[0]["bc"]["demos"], jobs[0]["bc"]["heldout"]) == (
+        ["demo_0000"], ["demo_1000", "demo_1001"])
+    assert jobs[0]["bc"]["test_loss"] > 0
     assert [j["bc"]["input_shape"][0] for j in jobs] == [46, 2 * 16 * 16 * 16 + 14]
     for job in (0, 1):  # every job's directory holds the CAE's figures (hard links)
         assert (sweep / str(job) / "cae" / "figures" / "cae_reconstructions.png").is_file()

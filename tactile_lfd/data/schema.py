@@ -32,6 +32,8 @@ class DataConfig:
     cache_dir: str = "${data.root}/cache"
     num_demos: int = 5
     num_cae_trials: int = 20
+    # demonstrations held out of training (``demo_1000``, ...) for BC validation and test
+    num_heldout_demos: int = 2
     # HDF5 filter of the episode files: lzf (fast) or gzip (a little smaller), or none
     compression: str = "lzf"
 

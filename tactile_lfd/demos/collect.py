@@ -13,7 +13,8 @@ Seeds: episode ``i`` of a kind, try ``a``, has the seed
 ``SeedSequence([data.seed, kind, i, a])``; it seeds the task (initial pose, pushes), the
 demonstrator's variability and, for CAE trials, the object drawn. The first ``n`` episodes
 do not depend on how many are asked for, so ``data.num_demos=10`` adds five to the default
-five, and a job asking for fewer uses the first ones.
+five, and a job asking for fewer uses the first ones. ``data.num_heldout_demos`` more
+(``demo_1000``, ...) validate and test the BC network (:func:`demo_indices`).
 
 Resuming: an episode already in the folder's manifest is skipped if it was recorded with
 the same settings (the fingerprint, stored in its ``extra``); one recorded with other
@@ -58,6 +59,8 @@ COLLECT_KEYS = {
     "cae_trial": ("explorer", "cae_trial_time", "cae_objects", "record_privileged"),
 }
 """The ``collect`` settings each kind's episodes depend on."""
+HELDOUT_START = 1000
+"""Index of the first held-out demonstration (``demo_1000``): apart from training demos."""
 
 
 @dataclass(frozen=True)
@@ -198,17 +201,29 @@ def _recorded_with(dataset: Dataset, name: str, expected: str) -> bool:
         return False
 
 
+def demo_indices(cfg: DictConfig) -> dict[str, list[int]]:
+    """The demonstrations' indices: ``train`` (``0 .. num_demos-1``) and ``heldout``.
+
+    Held-out demonstrations (``data.num_heldout_demos``, from index :data:`HELDOUT_START`)
+    validate and test the BC network and are never trained on, so every point of a
+    data-efficiency curve (1, 2, 5, ... training demos) is measured on the same ones.
+    """
+    heldout = range(HELDOUT_START, HELDOUT_START + cfg.data.num_heldout_demos)
+    return {"train": list(range(cfg.data.num_demos)), "heldout": list(heldout)}
+
+
 def plan(cfg: DictConfig, demos_dir: Path, cae_dir: Path) -> tuple[list[EpisodeJob], int]:
     """The episodes still to record, and how many are already there."""
     jobs, done = [], 0
-    for kind, root, count in (
-        ("demo", demos_dir, cfg.data.num_demos),
-        ("cae_trial", cae_dir, cfg.data.num_cae_trials),
+    indices = demo_indices(cfg)
+    for kind, root, wanted in (
+        ("demo", demos_dir, indices["train"] + indices["heldout"]),
+        ("cae_trial", cae_dir, range(cfg.data.num_cae_trials)),
     ):
         key = fingerprint(cfg, kind)
         dataset = Dataset(root, create=True)
         dataset.recover()
-        for index in range(count):
+        for index in wanted:
             job = EpisodeJob(kind, index, str(root), key)
             if _recorded_with(dataset, job.name, key):
                 done += 1

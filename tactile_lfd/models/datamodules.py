@@ -50,6 +50,21 @@ def split_by_episode(
     }
 
 
+def heldout_split(names: Sequence[str], heldout: Sequence[str]) -> dict[str, list[str]]:
+    """Train on every episode not in ``heldout``; ``heldout`` alternates val, test, val, ...
+
+    Raises:
+        ValueError: If a held-out name is not among ``names``, or nothing is left to train.
+    """
+    missing = sorted(set(heldout) - set(names))
+    if missing:
+        raise ValueError(f"held-out episodes {missing} are not among the episodes")
+    train = [n for n in names if n not in set(heldout)]
+    if not train:
+        raise ValueError(f"all {len(names)} episodes are held out: none is left for training")
+    return {"val": list(heldout[::2]), "test": list(heldout[1::2]), "train": train}
+
+
 def select_kinds(
     episodes: Sequence[ProcessedEpisode], kinds: Sequence[str]
 ) -> list[ProcessedEpisode]:
@@ -95,6 +110,8 @@ class EpisodeDataModule(pl.LightningDataModule):
         split: Fractions and seed of :func:`split_by_episode`.
         batch_size: Batch size of every loader.
         num_workers: DataLoader workers.
+        heldout: Names of episodes never trained on, which then make val and test
+            (:func:`heldout_split`) instead of the random split's fractions.
     """
 
     def __init__(
@@ -103,12 +120,15 @@ class EpisodeDataModule(pl.LightningDataModule):
         split: SplitConfig,
         batch_size: int,
         num_workers: int = 0,
+        heldout: Sequence[str] = (),
     ) -> None:
         super().__init__()
         self.episodes = list(episodes)
         self.batch_size, self.num_workers, self.seed = batch_size, num_workers, split.seed
-        self.split_names = split_by_episode(
-            [e.name for e in self.episodes], split.val_fraction, split.test_fraction, split.seed
+        names = [e.name for e in self.episodes]
+        self.split_names = (
+            heldout_split(names, heldout) if heldout
+            else split_by_episode(names, split.val_fraction, split.test_fraction, split.seed)
         )
 
     @cached_property

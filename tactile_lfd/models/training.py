@@ -216,6 +216,7 @@ def train_bc(
     encoder: ConvAutoencoder,
     run_dir: str | Path,
     dataset_key: str | None = None,
+    heldout: Sequence[ProcessedEpisode] = (),
 ) -> dict[str, Any]:
     """Train the BC network on the cached latents of the frozen ``encoder``.
 
@@ -226,6 +227,8 @@ def train_bc(
         encoder: The trained tactile encoder (not updated).
         run_dir: The run directory; the stage writes into ``run_dir/bc``.
         dataset_key: Names the episodes in the latent cache's key (default: a hash of them).
+        heldout: Episodes never trained on that validate and test instead of the random
+            split of ``cfg.policy.split`` (see :func:`~.datamodules.heldout_split`).
 
     Returns:
         ``results.json``'s ``bc`` entries: ``val_loss``, ``test_loss`` (``None`` without a
@@ -234,7 +237,7 @@ def train_bc(
     """
     pl.seed_everything(cfg.seed, workers=True)
     stage_dir = _stage_dir(run_dir, "bc")
-    demos = select_kinds(episodes, cfg.policy.kinds)
+    demos = select_kinds(episodes, cfg.policy.kinds) + list(heldout)
     net = build_bc_net(cfg, encoder.latent_shape)
     latents, cached = None, False
     if net.uses_tactile:
@@ -248,6 +251,7 @@ def train_bc(
         split=cfg.policy.split,
         batch_size=cfg.policy.batch_size,
         num_workers=cfg.train.num_workers,
+        heldout=[e.name for e in heldout],
     )
     net.fit_normalizers(datamodule.train_arrays())
     module = BCModule(net, instantiate(cfg.policy.optimizer), cfg.policy.lambda_rel)
