@@ -4,9 +4,14 @@
 # plus the proposed network's data-efficiency curve (1, 2, 5, 10, 20 demonstrations).
 #   python run.py -m experiment=comparison
 # The jobs share the collected data and the CAE (cached artifacts); the sweep's report
-# (report.html in the sweep directory) compares them.
+# (report.html in the sweep directory) compares them, and
+#   python -m tactile_lfd.analysis.results_doc <sweep dir>
+# writes docs/RESULTS.md.
 defaults:
   - quick
+
+eval:
+  episodes: 20    # per protocol and seed: 60 pooled per variant
 
 hydra:
   sweeper:

@@ -18,8 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from tactile_lfd.analysis.pooling import mean_std, pool
 from tactile_lfd.analysis.report_figures import loss_curves, success_rate_chart
 from tactile_lfd.analysis.report_jobs import REPORT_FILES, Job, find_jobs
 from tactile_lfd.analysis.report_render import (
@@ -31,7 +30,6 @@ from tactile_lfd.analysis.report_render import (
     render_html,
     render_markdown,
 )
-from tactile_lfd.evaluation.metrics import wilson_interval
 from tactile_lfd.evaluation.schema import ProtocolName
 
 SCALARS = (("cae", "val_mse"), ("cae", "val_ssim"), ("bc", "val_loss"), ("bc", "test_loss"))
@@ -101,30 +99,18 @@ def pooled_table(jobs: Sequence[Job], protocols: Sequence[str]) -> Table:
     """One row per variant (jobs differing only in ``seed``): seeds pooled.
 
     Each cell: the pooled success rate with its Wilson 95 % interval over all the seeds'
-    episodes, and the mean +- std of the per-seed rates; BC test loss as mean +- std.
+    episodes and the range of the per-seed rates; BC test loss as mean +- std.
     """
     variants: dict[str, list[Job]] = {}
     for job in jobs:
         variants.setdefault(without_seed(job), []).append(job)
-    rows = []
-    for name, group in variants.items():
-        cells = []
-        for protocol in protocols:
-            entries = [j.evaluation[p] for j in group for p in [protocol] if p in j.evaluation]
-            if not entries:
-                cells.append("-")
-                continue
-            successes = sum(e["successes"] for e in entries)
-            episodes = sum(e["episodes"] for e in entries)
-            low, high = wilson_interval(successes, episodes)
-            rates = np.array([e["success_rate"] for e in entries])
-            cells.append(f"{successes / episodes:.2f} [{low:.2f}, {high:.2f}] "
-                         f"({successes}/{episodes}); {rates.mean():.2f} +- {rates.std():.2f}")
-        losses = np.array([v for j in group
-                           if isinstance(v := (j.results.get("bc") or {}).get("test_loss"),
-                                         int | float)])
-        loss = f"{losses.mean():.4g} +- {losses.std():.2g}" if len(losses) else "-"
-        rows.append([name, str(len(group)), *cells, loss])
+    rows = [
+        [name, str(len(group)),
+         *((p.cell() if (p := pool(group, protocol)) else "-") for protocol in protocols),
+         mean_std([v for j in group
+                   if isinstance(v := (j.results.get("bc") or {}).get("test_loss"), int | float)])]
+        for name, group in variants.items()
+    ]
     return Table(["variant", "seeds", *protocols, "bc.test_loss"], rows)
 
 

@@ -1,0 +1,56 @@
+"""Seeds pooled: a variant's success over all its jobs' episodes, and spreads of scalars."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from tactile_lfd.analysis.report_jobs import Job
+from tactile_lfd.evaluation.metrics import wilson_interval
+
+
+@dataclass
+class Pooled:
+    """One variant's results on one protocol, seeds pooled."""
+
+    successes: int
+    episodes: int
+    seed_rates: list[float]
+
+    @property
+    def rate(self) -> float:
+        """Pooled success rate."""
+        return self.successes / self.episodes
+
+    @property
+    def ci95(self) -> tuple[float, float]:
+        """Wilson 95 % interval of the pooled rate."""
+        return wilson_interval(self.successes, self.episodes)
+
+    def cell(self) -> str:
+        """``"93% [85%, 97%] (28/30), seeds 90-100%"``."""
+        low, high = self.ci95
+        seeds = f"{min(self.seed_rates):.0%}-{max(self.seed_rates):.0%}"
+        return (f"{self.rate:.0%} [{low:.0%}, {high:.0%}] ({self.successes}/{self.episodes}), "
+                f"seeds {seeds}")
+
+
+def pool(jobs: Sequence[Job], protocol: str) -> Pooled | None:
+    """The jobs' ``eval.<protocol>`` entries pooled (``None`` if none has one)."""
+    entries = [job.evaluation[protocol] for job in jobs if protocol in job.evaluation]
+    if not entries:
+        return None
+    return Pooled(sum(e["successes"] for e in entries), sum(e["episodes"] for e in entries),
+                  [e["success_rate"] for e in entries])
+
+
+def mean_std(values: Sequence[float]) -> str:
+    """``"0.041 +- 0.003"``, or ``"-"``."""
+    if not values:
+        return "-"
+    array = np.asarray(values, dtype=float)
+    return f"{array.mean():.3g} +- {array.std():.2g}"
+
+
