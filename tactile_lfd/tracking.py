@@ -2,10 +2,10 @@
 
 The training stages' Lightning loggers write their curves (``logger=``); this run holds the
 job's final figures as summary metrics (``cae/val_mse``, ``bc/test_loss``,
-``eval/initial_pose/success_rate``, ...), so a wandb project's table and panels compare the
-jobs of a multirun, grouped by ``experiment`` and filtered by tag (an override such as
-``variant=flatten``). Offline by default (``WANDB_MODE``); ``wandb sync <run_dir>/wandb``
-uploads later.
+``eval/initial_pose/success_rate``, ...) and the evaluation's videos, so a wandb
+project's table and panels compare the jobs of a multirun, grouped by ``experiment`` and
+filtered by tag (an override such as ``variant=flatten``). Offline by default
+(``WANDB_MODE``); ``wandb sync <run_dir>/wandb`` uploads later.
 """
 
 from __future__ import annotations
@@ -56,4 +56,8 @@ def log_job(cfg: DictConfig, results: dict[str, Any], context: JobContext) -> No
         reinit="finish_previous",
     )
     run.summary.update(flat_metrics(results))
+    videos = sorted((context.run_dir / "eval" / "videos").glob("*.mp4"))
+    if videos:
+        run.log({f"eval/video/{path.stem}": wandb.Video(str(path), format="mp4")
+                 for path in videos})
     run.finish()

@@ -5,6 +5,8 @@ import multiprocessing
 import time
 from pathlib import Path
 
+import cv2
+import numpy as np
 import pytest
 
 from tactile_lfd.artifacts import MARKER, cached_artifact, config_key, link_into
@@ -103,6 +105,13 @@ def test_wandb_runs_are_grouped_by_experiment_and_tagged(compose_cfg, tmp_path):
                                          "episodes": 20, "successes": 18}}}
     metrics = flat_metrics(results)
     assert metrics["eval/initial_pose/success_rate"] == 0.9 and "bc/test_loss" not in metrics
+    video = tmp_path / "eval" / "videos" / "initial_pose_000.mp4"
+    video.parent.mkdir(parents=True)
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"mp4v"), 30, (64, 48))
+    for _ in range(3):
+        writer.write(np.zeros((48, 64, 3), np.uint8))
+    writer.release()
     log_job(cfg, results, context)
     [run_dir] = (tmp_path / "wandb").glob("offline-run-*")
     assert any(run_dir.glob("*.wandb"))
+    assert list(run_dir.glob("files/media/videos/eval/video/initial_pose_000*.mp4"))
