@@ -18,6 +18,7 @@ defaults:
   # the CAE trials' explorer: the same group, placed at collect.explorer
   - demonstrator@collect.explorer: random_contact
   - eval: default
+  - saliency: default
   - _self_
   - experiment: null
 

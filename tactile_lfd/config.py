@@ -13,6 +13,7 @@ from typing import Any
 
 from hydra.core.config_store import ConfigStore
 
+from tactile_lfd.analysis.saliency_schema import SaliencyConfig, register_saliency_configs
 from tactile_lfd.data.schema import (
     DataConfig,
     ImporterConfig,
@@ -72,6 +73,7 @@ class Config:
     demonstrator: Any = None
     collect: CollectConfig = field(default_factory=CollectConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    saliency: SaliencyConfig = field(default_factory=SaliencyConfig)
     seed: int = 0
     stage: Any = None
 
@@ -87,3 +89,4 @@ def register_configs() -> None:
     register_data_configs(cs)
     register_demo_configs(cs)
     register_eval_configs(cs)
+    register_saliency_configs(cs)

@@ -7,7 +7,7 @@ name), next to ``stages.<name>.seconds`` and ``stages.<name>.cached`` (a stage r
 rewritten atomically after every stage, so an interrupted run keeps what finished.
 
 ``stage=null`` (the default) runs the study: ``collect``, ``preprocess``, ``train_cae``,
-``train_bc``, ``evaluate``, ``report``. ``import`` (real recordings -> episodes) and
+``train_bc``, ``evaluate``, ``saliency``, ``report``. ``import`` (real recordings -> episodes) and
 ``preview`` (the reference roll-and-lift, recorded) run only when named. A stage that needs
 an earlier one's results (``train_bc`` needs ``cae``) must run in the same job.
 """
@@ -112,6 +112,12 @@ def _evaluate_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
     return evaluate_stage(cfg, run_dir, results)
 
 
+def _saliency_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
+    from tactile_lfd.analysis.saliency import saliency_stage
+
+    return saliency_stage(cfg, run_dir, results)
+
+
 def _report_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.analysis.report import report_stage
 
@@ -132,6 +138,7 @@ STAGES: dict[str, Stage] = {
     "train_cae": Stage(_train_cae_stage, "cae"),
     "train_bc": Stage(_train_bc_stage, "bc"),
     "evaluate": Stage(_evaluate_stage, "eval"),
+    "saliency": Stage(_saliency_stage, "saliency"),
     "report": Stage(_report_stage, "report"),
 }
 

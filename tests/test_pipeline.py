@@ -16,7 +16,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_default_selection_is_the_study_without_import():
     names = selected_stages(None)
-    assert names == ["collect", "preprocess", "train_cae", "train_bc", "evaluate", "report"]
+    assert names == ["collect", "preprocess", "train_cae", "train_bc", "evaluate", "saliency",
+                     "report"]
 
 
 def test_unknown_stage_lists_known_ones():

@@ -154,14 +154,24 @@ def evaluate_stage(
     """
     checkpoints = None
     if str(getattr(cfg.eval.agent, "value", cfg.eval.agent)) == "policy":
-        paths = [(results.get(s) or {}).get("checkpoint") for s in ("cae", "bc")]
-        if not all(paths):
-            raise FileNotFoundError(
-                "this run has no cae.checkpoint and bc.checkpoint: run the train_cae and "
-                "train_bc stages in the same job, or evaluate the expert (eval.agent=expert)"
-            )
-        checkpoints = StageCheckpoints(*paths)
+        checkpoints = run_checkpoints(results, "or evaluate the expert (eval.agent=expert)")
     return evaluate(cfg, checkpoints, run_dir)
+
+
+def run_checkpoints(results: dict[str, Any], alternative: str = "") -> StageCheckpoints:
+    """The trained policy of this run: ``results``' ``cae.checkpoint`` and ``bc.checkpoint``.
+
+    Raises:
+        FileNotFoundError: If the run has no trained policy (the message says what to run,
+            then ``alternative``).
+    """
+    paths = [(results.get(s) or {}).get("checkpoint") for s in ("cae", "bc")]
+    if not all(paths):
+        raise FileNotFoundError(
+            "this run has no cae.checkpoint and bc.checkpoint: run the train_cae and "
+            f"train_bc stages in the same job {alternative}".rstrip()
+        )
+    return StageCheckpoints(*paths)
 
 
 def _write_records(records: Sequence[EpisodeRecord], path: Path) -> None:
