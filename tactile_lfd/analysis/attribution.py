@@ -21,8 +21,8 @@ Method (``saliency.attribution``):
   exactly feature ``i``'s contribution to ``y_k - y_k(z = 0)``, the change of the output
   from the prediction at the training mean of every input; for a non-linear one, its first
   order estimate. It weighs how much a feature moves the output *now*, not only how
-  sensitive the output is to it: a tactile channel that is at its mean (no contact) is
-  given no weight, which is what the paper describes before contact.
+  sensitive the output is to it: a feature at its training mean gets no weight, one far
+  from it (a press the demonstrations rarely saw) much.
 - ``gradient``: ``a_k(z_i) = dy_k/dz_i``, the classic saliency map (sensitivity).
 
 The importance of a feature sums ``|a_k|`` over the output dimensions (absolute values per

@@ -33,6 +33,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import dm_env
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
@@ -128,7 +129,7 @@ def record_episode(
     env = load(spec.task, seed=spec.seed, tactile=cfg.tactile, robot=cfg.robot, **spec.settings)
     scene: list[tuple[float, bool, list[float]]] = []
 
-    def on_step(time_step: Any, action: np.ndarray | None) -> None:
+    def on_step(time_step: dm_env.TimeStep, action: np.ndarray | None) -> None:
         obs = time_step.observation
         scene.append((float(obs["object_pose"][2]),
                       any(env.physics.tip_contacts(side) > 0 for side in SIDES),
@@ -139,7 +140,8 @@ def record_episode(
     columns = zip(*scene[: len(steps)], strict=True)
     height, touching, depth = (np.array(column) for column in columns)
     trace = {key: np.array([step[key] for step in steps]) for key in steps[0]}
-    s, lift = cfg.saliency, height - height[0]
+    s = cfg.saliency
+    lift = height - height[0]
     w_tactile, w_proprio = modality_weights(trace["importance_tactile"],
                                             trace["importance_proprio"],
                                             s.normalization, agent.sizes)
