@@ -82,7 +82,7 @@ def saliency_figure(path: str | Path, trace: Mapping[str, np.ndarray], title: st
     ax_lift.plot(time, 1e3 * np.asarray(trace["lift"]), color="tab:brown", label="object lift")
     ax_lift.set_ylabel("object lift (mm)")
     handles = [*ax_touch.get_legend_handles_labels()[0], *ax_lift.get_legend_handles_labels()[0]]
-    ax_touch.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.08, 1))
+    ax_touch.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.1, 1))
     for axes in (ax_pos, ax_rot, ax_w, ax_touch):
         _stage_bands(axes, time, labels, letters=axes is ax_pos)
     figure.suptitle(title, fontsize=10)
