@@ -8,9 +8,10 @@ rewritten atomically after every stage, so an interrupted run keeps what finishe
 stage that fails adds ``error`` (``stage``, ``type``, ``message``) before the error goes on.
 
 ``stage=null`` (the default) runs the study: ``collect``, ``preprocess``, ``train_cae``,
-``train_bc``, ``evaluate``, ``report``. ``import`` (real recordings -> episodes) and
-``preview`` (the reference roll-and-lift, recorded) run only when named. A stage that needs
-an earlier one's results (``train_bc`` needs ``cae``) must run in the same job.
+``train_bc``, ``evaluate``, ``saliency``, ``report``. ``import`` (real recordings ->
+episodes) and ``preview`` (the reference roll-and-lift, recorded) run only when named. A
+stage that needs an earlier one's results (``train_bc`` needs ``cae``) must run in the same
+job.
 """
 
 from __future__ import annotations
@@ -187,6 +188,17 @@ def _evaluate_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
     return out
 
 
+def _saliency_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
+    from tactile_lfd.analysis.saliency import saliency_stage
+
+    bc = results.get("bc") or {}  # missing: saliency_stage says what to run
+    payload = stage_keys.saliency_payload(cfg, bc.get("key", bc.get("checkpoint")))
+    out = _cached(cfg, run_dir, "saliency", payload,
+                  lambda folder: saliency_stage(cfg, folder, results))
+    out.pop("key")
+    return out
+
+
 def _report_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.analysis.report import report_stage
 
@@ -207,6 +219,7 @@ STAGES: dict[str, Stage] = {
     "train_cae": Stage(_train_cae_stage, "cae"),
     "train_bc": Stage(_train_bc_stage, "bc"),
     "evaluate": Stage(_evaluate_stage, "eval"),
+    "saliency": Stage(_saliency_stage, "saliency"),
     "report": Stage(_report_stage, "report"),
 }
 

@@ -57,6 +57,11 @@ def bc_payload(cfg: DictConfig, cae_key: str, demos_key: str) -> dict[str, Any]:
     }
 
 
+def simulation(cfg: DictConfig) -> dict[str, Any]:
+    """What a closed-loop rollout depends on besides its agent: task, sensor, robot, preprocess."""
+    return {name: section(cfg, name) for name in ("task", "tactile", "robot", "preprocess")}
+
+
 def eval_payload(cfg: DictConfig, agent_key: dict[str, Any]) -> dict[str, Any]:
     """The evaluation's: ``eval``, the simulation and preprocessing, and the agent.
 
@@ -65,5 +70,9 @@ def eval_payload(cfg: DictConfig, agent_key: dict[str, Any]) -> dict[str, Any]:
         agent_key: What identifies the agent: the BC artifact's key for the policy, the
             ``demonstrator`` section for the expert.
     """
-    sim = {name: section(cfg, name) for name in ("task", "tactile", "robot", "preprocess")}
-    return {"eval": section(cfg, "eval"), **sim, "agent": agent_key}
+    return {"eval": section(cfg, "eval"), **simulation(cfg), "agent": agent_key}
+
+
+def saliency_payload(cfg: DictConfig, bc_key: str | None) -> dict[str, Any]:
+    """The saliency rollouts': ``saliency``, the simulation and the policy."""
+    return {"saliency": section(cfg, "saliency"), **simulation(cfg), "bc": bc_key}
