@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from tactile_lfd.data.dataset import Dataset
 from tactile_lfd.data.episode_io import EpisodeFile
+from tactile_lfd.data.preprocess import LABEL, preprocess_dataset
+from tactile_lfd.data.processed import load_processed
 from tactile_lfd.demos.collect import collect, episode_seed
 
 SMALL = (
@@ -73,3 +77,24 @@ def test_records_a_corrupt_episode_again(compose_cfg, tmp_path):
     assert again["recorded"] == 1
     with EpisodeFile(tmp_path / "demos" / "demo_0000.h5") as f:
         assert f.meta.outcome == "success"
+
+
+def test_execution_noise_records_the_meant_commands_as_labels(compose_cfg, tmp_path):
+    noisy = ("demonstrator.params.execution_noise.position=0.002", "data.num_cae_trials=0")
+    collect(compose_cfg(*SMALL, *noisy), tmp_path)
+    with EpisodeFile(tmp_path / "demos" / "demo_0000.h5") as f:
+        steps = f.meta.extra["num_steps"]
+        label, executed = f.read(LABEL), f.read("action")
+        assert label.shape == executed.shape == (steps - 1, 12)
+        np.testing.assert_array_equal(f.time(LABEL), f.time("tactile_left")[1:])
+        # executed = meant + noise: millimetres on positions, nothing on rotations
+        offset = executed - label
+        assert 5e-4 < np.abs(offset[:, :3]).mean() < 5e-3
+        np.testing.assert_allclose(offset[:, 3:6], 0.0, atol=1e-12)
+    processed = load_processed(_preprocessed(compose_cfg, tmp_path))[0]
+    np.testing.assert_allclose(processed.action[5], label[5], atol=1e-6)  # lead: one frame
+
+
+def _preprocessed(compose_cfg, root):
+    cfg = compose_cfg("preprocess.command_median_kernel=1", "preprocess.command_lead=0.016667")
+    return preprocess_dataset(root / "demos", cfg.preprocess, root / "cache")[0]

@@ -172,3 +172,22 @@ def test_success_rates_meet_the_targets(compose_cfg):
     others = measure(cfg, [t for t in TRIALS if t != "initial_pose"], episodes=30, workers=2)
     for result in others:
         assert result.success_rate >= 0.9, result
+
+
+def test_execution_noise_perturbs_the_command_and_labels_the_one_meant(compose_cfg):
+    """The same first observation and seed: the label is the noise-free command."""
+    noisy = "demonstrator.params.execution_noise.position=0.003"
+    env = sim.make_env(compose_cfg(*SMALL))
+    observation = env.reset().observation
+    commands = {}
+    for overrides in ((), (noisy,)):
+        cfg = compose_cfg(*SMALL, *overrides)
+        expert = build_demonstrator(cfg.demonstrator, cfg)
+        expert.reset(observation, seed=3)
+        commands[overrides] = (expert(observation), expert.label)
+    clean, no_label = commands[()]
+    executed, label = commands[(noisy,)]
+    assert no_label is None
+    np.testing.assert_array_equal(label, clean)
+    assert 0 < np.abs(executed - clean)[[0, 1, 2, 6, 7, 8]].max() < 0.02
+    np.testing.assert_array_equal(executed[[3, 4, 5, 9, 10, 11]], clean[[3, 4, 5, 9, 10, 11]])

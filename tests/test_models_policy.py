@@ -48,9 +48,8 @@ def test_act_matches_the_training_path(compose_cfg, demos, experiment):
     item = data.datasets["train"][1]  # frame 1 of the first training episode
     first = next(e for e in demos if e.name == data.split_names["train"][0])
     with torch.no_grad():
-        expected = policy.net.action_norm.inverse(
-            policy.net(item["latents"][None], item["ssim"][None], item["proprio"][None])
-        )[0]
+        predicted = policy.net(item["latents"][None], item["ssim"][None], item["proprio"][None])
+        expected = policy.net.decode(predicted, item["proprio"][None])[0]
     policy.reset()
     act(policy, first, 0)
     action = act(policy, first, 1)
@@ -97,3 +96,40 @@ def test_datamodule_never_mixes_frames_of_one_episode(compose_cfg, demos):
     _, data = build(compose_cfg, demos)
     sizes = {part: len(ds) for part, ds in data.datasets.items()}
     assert sizes == {"train": 12, "val": 6, "test": 0}
+
+
+@pytest.mark.parametrize("target", ["delta", "absolute"])
+def test_decode_undoes_the_targets(compose_cfg, demos, target):
+    policy, data = build(compose_cfg, demos, f"policy.target={target}")
+    net, arrays = policy.net, data.train_arrays()
+    action, proprio = arrays["action"], arrays["proprio"]
+    normalised = net.action_norm(net.targets(action, proprio))
+    torch.testing.assert_close(net.decode(normalised, proprio), action, rtol=1e-5, atol=1e-6)
+
+
+def test_delta_target_is_the_displacement_and_its_command_follows_the_proprio(
+    compose_cfg, demos
+):
+    policy, data = build(compose_cfg, demos)
+    net, arrays = policy.net, data.train_arrays()
+    assert net.target == "delta"
+    displacement = arrays["action"] - arrays["proprio"]
+    torch.testing.assert_close(net.targets(arrays["action"], arrays["proprio"]), displacement)
+    torch.testing.assert_close(net.action_norm.mean, displacement.mean(0))
+    # the same tactile input at a shifted measured pose: only the proprio input changes,
+    # and the command keeps its displacement from the pose when the head ignores it
+    torch.nn.init.zeros_(net.head.fcn[-1].weight)
+    episode = demos[0]
+    moved = episode.proprio[2] + np.float32(0.01)
+    policy.reset()
+    np.testing.assert_allclose(
+        act(policy, episode, 2, moved) - act(policy, episode, 2),
+        np.full(12, 0.01, np.float32),
+        atol=1e-6,
+    )
+
+
+def test_unknown_target_fails_when_built(compose_cfg):
+    cfg = compose_cfg("encoder=cae_small", "policy.target=velocity")
+    with pytest.raises(ValueError, match="policy.target='velocity'"):
+        build_bc_net(cfg, (16, 16, 16))

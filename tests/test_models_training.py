@@ -105,7 +105,8 @@ def test_bc_overfits_one_batch(tiny_cfg, episodes):
 
     def loss():
         predicted = net(batch["latents"], batch["ssim"], batch["proprio"])
-        return bc_loss(predicted, batch["action"], net.action_norm, net.relative_norm, 1.0).total
+        target = net.targets(batch["action"], batch["proprio"])
+        return bc_loss(predicted, target, net.action_norm, net.relative_norm, 1.0).total
 
     first = loss().item()
     for _ in range(150):

@@ -9,6 +9,9 @@ head:
   bottleneck_size: 8
   hidden: [64]
   output_dim: 12
+# what the head predicts: delta (the command's displacement from the measured pose; the
+# policy adds it back) or absolute (the command itself, which invites copying the proprio)
+target: delta
 lambda_rel: 1.0
 optimizer:
   lr: 1.0e-3

@@ -9,7 +9,10 @@ For each episode, onto the left TacTip's frame times ``t`` (T,):
    slerp, see :mod:`tactile_lfd.data.sync`): ``proprio``;
 3. the ~1 kHz commands are interpolated at ``t + preprocess.command_lead`` and then
    median-filtered over ``preprocess.command_median_kernel`` frames (the paper's order:
-   synchronise, then smooth): ``action``.
+   synchronise, then smooth): ``action``. An episode recorded with execution noise
+   (DART) has the commands the demonstrator meant in a 60 Hz :data:`LABEL` stream (sample
+   ``k`` at the time its command has been executed, as in the command stream): they are
+   the labels then, the noisy commands executed are not.
 
 :func:`preprocess_dataset` writes the episodes of a folder to
 ``<cache_dir>/processed-<key>.h5``, where the key hashes the episode files' contents, the
@@ -46,6 +49,9 @@ from tactile_lfd.data.sync import interpolate_poses, median_filter_poses, neares
 from tactile_lfd.data.tactile_features import TactileFeatures
 
 log = logging.getLogger(__name__)
+
+LABEL = "expert_command"
+"""Stream of the commands a demonstrator meant, where they differ from those executed."""
 
 # settings that change how the result is computed, not what it is: left out of the key
 NOT_IN_KEY = ("chunk_frames", "strict")
@@ -88,7 +94,8 @@ def preprocess_episode(episode: EpisodeFile, cfg: Any) -> ProcessedEpisode:
             episode.read(TACTILE[0], rows), right_frames, out=(tactile[rows], ssim[rows])
         )
     proprio = interpolate_poses(episode.time(PROPRIO), episode.read(PROPRIO), t)
-    command = interpolate_poses(episode.time(COMMAND), episode.read(COMMAND), t + cfg.command_lead)
+    source = LABEL if LABEL in episode.stream_names else COMMAND
+    command = interpolate_poses(episode.time(source), episode.read(source), t + cfg.command_lead)
     return ProcessedEpisode(
         name=episode.meta.name,
         kind=episode.meta.kind,

@@ -36,6 +36,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedCo
 from tactile_lfd.data.dataset import Dataset
 from tactile_lfd.data.episode import EpisodeError, EpisodeMeta
 from tactile_lfd.data.episode_io import EpisodeFile
+from tactile_lfd.data.preprocess import LABEL
 from tactile_lfd.data.recorder import EpisodeRecorder
 from tactile_lfd.demos.base import PRIVILEGED, rollout
 from tactile_lfd.demos.factory import build_demonstrator, control_dt
@@ -144,6 +145,9 @@ def _record_try(
 
         def record(time_step: Any, action: np.ndarray | None) -> None:
             observation = {k: v for k, v in time_step.observation.items() if k not in hidden}
+            label = getattr(demonstrator, "label", None)  # the command meant, if noise was added
+            if action is not None and label is not None:
+                observation[LABEL] = label
             recorder.add(observation, action)
 
         rollout(env, demonstrator, seed=seed, on_step=record)

@@ -56,6 +56,26 @@ class VariabilityConfig:
 
 
 @dataclass
+class ExecutionNoiseConfig:
+    """DART-style noise on the executed command (Laskey et al., 2017).
+
+    The demonstrator executes its command plus a smooth random perturbation (an
+    Ornstein-Uhlenbeck process per tip and component), while the episode records the
+    command it meant (the ``expert_command`` stream), so the demonstrations show the
+    expert's corrections from states just off its own path. Zero stds: no noise.
+
+    Attributes:
+        position: Std of each tip's position perturbation, metres.
+        angle: Std of each rotation-vector component's perturbation, radians.
+        time: Correlation time, seconds.
+    """
+
+    position: float = 0.0
+    angle: float = 0.0
+    time: float = 0.2
+
+
+@dataclass
 class ScriptedParams:
     """The scripted expert's technique (metres, radians, seconds; durations at tempo 1).
 
@@ -94,6 +114,7 @@ class ScriptedParams:
         open_time: Unroll and open after a drop.
         depth_per_intensity: Calibration of the tactile depth estimate (m per unit).
         variability: Human-like variability.
+        execution_noise: Perturbations of the executed command (not recorded as labels).
     """
 
     sight: bool = True
@@ -124,6 +145,7 @@ class ScriptedParams:
     open_time: float = 0.5
     depth_per_intensity: float = DEPTH_PER_INTENSITY
     variability: VariabilityConfig = field(default_factory=VariabilityConfig)
+    execution_noise: ExecutionNoiseConfig = field(default_factory=ExecutionNoiseConfig)
 
 
 @dataclass

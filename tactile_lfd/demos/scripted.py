@@ -26,7 +26,9 @@ hides them).
 
 Variability (:mod:`tactile_lfd.demos.variability`): from the episode's seed, a tempo, short
 hesitations between phases, a smooth tremor of the hands and the eye's errors in the
-seen pose.
+seen pose. With ``execution_noise`` (DART), the command executed is perturbed while
+:attr:`ScriptedDemonstrator.label` keeps the one meant, which the recording stores as the
+training label.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from tactile_lfd.demos.base import Observation
 from tactile_lfd.demos.contact import Contact, ContactEstimator
 from tactile_lfd.demos.pose import SIDES, GraspCommand, rotate, side_poses
 from tactile_lfd.demos.schema import ScriptedParams, as_params
-from tactile_lfd.demos.variability import Variability
+from tactile_lfd.demos.variability import ExecutionNoise, Variability
 
 HOVER = 0.006  # height above the desk contact at the end of the approach (m)
 
@@ -82,6 +84,10 @@ class ScriptedDemonstrator:
             operator knows the sensors).
         control_dt: Control period, seconds.
         params: The technique; defaults if ``None``.
+
+    Attributes:
+        label: ``(12,)`` the last command meant, before execution noise (``None`` before the
+            first command, or without execution noise: then the command executed is it).
     """
 
     name = "scripted"
@@ -98,6 +104,7 @@ class ScriptedDemonstrator:
         self.dt = control_dt
         self.phase = Phase.APPROACH
         self.radius_estimate: float | None = None
+        self.label: np.ndarray | None = None
 
     # --- episode ------------------------------------------------------------------------
 
@@ -105,6 +112,9 @@ class ScriptedDemonstrator:
         """Look at the scene (the only use of ``object_pose``) and plan the approach."""
         p = self.params
         self._vary = Variability(p.variability, np.random.default_rng(seed), self.dt)
+        # its own stream: turning the noise on leaves the episode's variability as it was
+        self._noise = ExecutionNoise(p.execution_noise, np.random.default_rng([seed, 1]), self.dt)
+        self.label = None
         self._estimators = {
             side: ContactEstimator(
                 observation[f"tactile_{side}"], self.window_fraction, p.depth_per_intensity
@@ -131,7 +141,10 @@ class ScriptedDemonstrator:
         self._enter(Phase.APPROACH, self._vary.duration(p.approach_time), pause=False)
 
     def __call__(self, observation: Observation) -> np.ndarray:
-        """The next ``(12,)`` command from the measured poses and the tactile frames."""
+        """The next ``(12,)`` command from the measured poses and the tactile frames.
+
+        With execution noise, the perturbed command; :attr:`label` is the one meant.
+        """
         contacts = {side: self._estimators[side](observation[f"tactile_{side}"]) for side in SIDES}
         positions, quats = side_poses(observation["proprio"])
         if self._pause > 0:
@@ -139,7 +152,11 @@ class ScriptedDemonstrator:
         else:
             self._time += self.dt
             getattr(self, f"_{self.phase.value}")(contacts, positions, quats)
-        return self._output()
+        command = self._output()
+        if not self._noise.enabled:
+            return command
+        self.label = command
+        return command + self._noise()
 
     # --- phases -------------------------------------------------------------------------
 

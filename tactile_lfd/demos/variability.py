@@ -1,10 +1,14 @@
-"""Human-like variability of a demonstrator: tempo, hesitations and a smooth hand tremor."""
+"""Variability of a demonstrator, human-like and injected.
+
+Human-like: tempo, hesitations and a smooth hand tremor. Injected: the DART-style
+perturbation of its executed commands (:class:`ExecutionNoise`).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from tactile_lfd.demos.schema import VariabilityConfig
+from tactile_lfd.demos.schema import ExecutionNoiseConfig, VariabilityConfig
 
 
 class Variability:
@@ -23,7 +27,7 @@ class Variability:
         self.cfg = cfg
         self.rng = rng
         self.tempo = float(rng.uniform(*cfg.tempo))
-        self._decay = float(np.exp(-dt / cfg.tremor_time)) if cfg.tremor_time > 0 else 0.0
+        self._decay = _decay(dt, cfg.tremor_time)
         self._state = np.zeros(4)
 
     def duration(self, nominal: float) -> float:
@@ -50,3 +54,36 @@ class Variability:
         innovation = np.sqrt(1.0 - self._decay**2) * self.rng.standard_normal(4)
         self._state = self._decay * self._state + innovation
         return scale * self._state
+
+
+class ExecutionNoise:
+    """One episode's perturbation of the executed ``(12,)`` commands.
+
+    An Ornstein-Uhlenbeck process per component, with the stds of ``cfg`` (positions,
+    rotation vectors) and its correlation time.
+
+    Args:
+        cfg: The amounts (zero stds: always zero).
+        rng: The episode's random generator (drawn from only when the noise is on).
+        dt: Control period, seconds.
+    """
+
+    def __init__(self, cfg: ExecutionNoiseConfig, rng: np.random.Generator, dt: float) -> None:
+        self.rng = rng
+        self.enabled = cfg.position > 0 or cfg.angle > 0
+        self._scale = np.tile(np.repeat([cfg.position, cfg.angle], 3), 2)
+        self._decay = _decay(dt, cfg.time)
+        self._state = np.zeros(12)
+
+    def __call__(self) -> np.ndarray:
+        """The next perturbation ``(12,)`` (metres and radians), zero when disabled."""
+        if not self.enabled:
+            return np.zeros(12)
+        innovation = np.sqrt(1.0 - self._decay**2) * self.rng.standard_normal(12)
+        self._state = self._decay * self._state + innovation
+        return self._scale * self._state
+
+
+def _decay(dt: float, correlation_time: float) -> float:
+    """Per-step decay of an Ornstein-Uhlenbeck process (0: white noise)."""
+    return float(np.exp(-dt / correlation_time)) if correlation_time > 0 else 0.0

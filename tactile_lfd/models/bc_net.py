@@ -1,4 +1,16 @@
-"""The BC network: input normalisers, a fusion and a head (section III-D)."""
+"""The BC network: input normalisers, a fusion and a head (section III-D).
+
+What the head predicts (``target``):
+
+- ``"delta"``: the displacement ``a_t - s_t`` of the commanded poses from the measured
+  ones (positions and rotation vectors component by component), standardised by its own
+  training-set statistics. The command at the env interface is still the absolute pose
+  ``s_t + delta`` (:meth:`BCNet.decode`). With an absolute target the next command is
+  almost the measured pose, so a network can fit it by copying its proprio input and
+  learns little of what touch says (the "copycat" problem of behaviour cloning); the
+  displacement is what differs from step to step: where to move and how hard to press.
+- ``"absolute"``: the commanded poses ``a_t`` themselves.
+"""
 
 from __future__ import annotations
 
@@ -12,15 +24,20 @@ from tactile_lfd.models.normalizer import Normalizer
 
 PROPRIO_DIM = 12
 ACTION_DIM = 12
+TARGETS = ("delta", "absolute")
 
 
 class BCNet(nn.Module):
-    """Raw (latents, ssim, proprio) -> normalised action; normalisers are buffers.
+    """Raw (latents, ssim, proprio) -> normalised target; normalisers are buffers.
 
     Args:
         fusion: A fusion module (``tactile_lfd.models.fusion``).
         head: A partial of a head class, called with ``input_shape`` (the fusion's).
         latent_shape: ``(C, L, L)`` of one sensor's latent maps.
+        target: What the head predicts, one of :data:`TARGETS` (module docstring).
+
+    Raises:
+        ValueError: If ``target`` is not one of :data:`TARGETS`.
     """
 
     def __init__(
@@ -28,8 +45,12 @@ class BCNet(nn.Module):
         fusion: nn.Module,
         head: Callable[..., nn.Module],
         latent_shape: Sequence[int],
+        target: str = "delta",
     ) -> None:
         super().__init__()
+        if target not in TARGETS:
+            raise ValueError(f"policy.target={target!r}: expected one of {TARGETS}")
+        self.target = target
         self.fusion = fusion
         self.input_shape = tuple(fusion.output_shape(latent_shape, PROPRIO_DIM))
         self.head = head(input_shape=self.input_shape)
@@ -50,19 +71,40 @@ class BCNet(nn.Module):
         """The head's narrowest representation, e.g. ``(1, 8, 8)``."""
         return tuple(self.head.bottleneck_shape)
 
+    def targets(self, action: torch.Tensor, proprio: torch.Tensor) -> torch.Tensor:
+        """The metric training targets ``(B, 12)`` of commands ``action`` ``(B, 12)``.
+
+        ``action - proprio`` for the ``delta`` target, else ``action``.
+        """
+        return action - proprio if self.target == "delta" else action
+
+    def decode(self, predicted: torch.Tensor, proprio: torch.Tensor) -> torch.Tensor:
+        """Absolute metric commands ``(B, 12)`` from normalised predictions ``(B, 12)``.
+
+        Undoes the normalisation, then :meth:`targets` (adds ``proprio`` for ``delta``).
+        """
+        target = self.action_norm.inverse(predicted)
+        return target + proprio if self.target == "delta" else target
+
     def fit_normalizers(self, batch: dict[str, torch.Tensor]) -> None:
-        """Fit every normaliser on the training set ``batch`` (keys as in ``forward`` + action)."""
+        """Fit every normaliser on the training set ``batch`` (keys as in ``forward`` + action).
+
+        ``action_norm`` standardises the targets (:meth:`targets`) and ``relative_norm``
+        their relative-position part, so both loss terms are in units of the targets' own
+        spread.
+        """
         if self.uses_tactile:
             self.latent_norm.fit(batch["latents"])
             self.ssim_norm.fit(batch["ssim"])
         self.proprio_norm.fit(batch["proprio"])
-        self.action_norm.fit(batch["action"])
-        self.relative_norm.fit(relative_position(batch["action"]))
+        targets = self.targets(batch["action"], batch["proprio"])
+        self.action_norm.fit(targets)
+        self.relative_norm.fit(relative_position(targets))
 
     def forward(
         self, latents: torch.Tensor, ssim: torch.Tensor, proprio: torch.Tensor
     ) -> torch.Tensor:
-        """Predict normalised actions.
+        """Predict normalised targets.
 
         Args:
             latents: ``(B, 2, C, L, L)`` left and right latent maps (``(B, 0)`` when the
@@ -71,7 +113,7 @@ class BCNet(nn.Module):
             proprio: ``(B, 12)`` measured poses.
 
         Returns:
-            ``(B, 12)`` normalised actions; ``action_norm.inverse`` makes them metric.
+            ``(B, 12)`` normalised targets; :meth:`decode` makes them absolute commands.
         """
         if self.uses_tactile:
             latents, ssim = self.latent_norm(latents), self.ssim_norm(ssim)

@@ -7,6 +7,12 @@ de-normalised actions (a difference of normalised positions is not a relative po
 then divided per axis by its training-set standard deviation, so both terms are
 dimensionless and of comparable size, and ``lambda_rel = 1`` means "as important as one
 standard deviation of the action".
+
+Targets. ``target`` is what the network predicts (:meth:`~tactile_lfd.models.bc_net.BCNet.targets`):
+the commanded poses, or their displacement from the measured poses. The relative position
+of a displacement is the displacement of ``d``, and the measured part is the same in ``d``
+and ``d_hat``, so the term is the paper's ``||d - d_hat||^2`` either way, scaled by the
+spread of the target's own ``d``.
 """
 
 from __future__ import annotations
@@ -45,7 +51,8 @@ def bc_loss(
 
     Args:
         predicted: Normalised predicted actions ``(B, 12)``.
-        target: Metric commanded actions ``(B, 12)``.
+        target: Metric targets ``(B, 12)``: commanded poses, or their displacement from
+            the measured ones (module docstring).
         action_norm: The actions' normaliser.
         relative_norm: The normaliser of ``d`` (only its ``std`` matters: means cancel).
         lambda_rel: Weight of the relative-position term.

@@ -105,7 +105,7 @@ class BCModule(StageModule):
         predicted = self.net(batch["latents"], batch["ssim"], batch["proprio"])
         return bc_loss(
             predicted.float(),
-            batch["action"],
+            self.net.targets(batch["action"], batch["proprio"]),
             self.net.action_norm,
             self.net.relative_norm,
             self.lambda_rel,

@@ -60,5 +60,5 @@ class Policy(nn.Module):
             images = torch.as_tensor(np.stack([tactile_left, tactile_right]), device=device)
             latents = self.encoder.encode(binary_input(images[:, None]))[None]
             latents, ssim_t = self.tactile.step(latents, ssim_t)
-        action = self.net.action_norm.inverse(self.net(latents, ssim_t, proprio_t))
+        action = self.net.decode(self.net(latents, ssim_t, proprio_t), proprio_t)
         return action[0].cpu().numpy()

@@ -117,13 +117,16 @@ class TactileStreamConfig:
 class PolicyConfig:
     """The BC head, its loss and how it is trained (``train_bc``).
 
-    ``lambda_rel`` weighs the relative-position term of the loss (see
-    :func:`tactile_lfd.models.losses.bc_loss`).
+    ``target`` is what the head predicts: ``delta`` (the commanded poses' displacement
+    from the measured ones) or ``absolute`` (the commanded poses); see
+    :mod:`tactile_lfd.models.bc_net`. ``lambda_rel`` weighs the relative-position term of
+    the loss (see :func:`tactile_lfd.models.losses.bc_loss`).
     """
 
     name: str = MISSING
     head: HeadConfig = field(default_factory=HeadConfig)
     tactile: TactileStreamConfig = field(default_factory=TactileStreamConfig)
+    target: str = "delta"
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     lambda_rel: float = 1.0
     kinds: list[str] = field(default_factory=lambda: ["demo"])

@@ -160,7 +160,8 @@ def train_cae(
     """Train the tactile encoder on the frames of ``cfg.encoder.kinds`` episodes.
 
     Args:
-        cfg: The composed config (``encoder`` with its ``seed``, ``trainer``, ``logger``, ``train``).
+        cfg: The composed config (``encoder`` with its ``seed``, ``trainer``, ``logger``,
+            ``train``).
         episodes: Processed episodes; those of other kinds are ignored.
         run_dir: The run directory; the stage writes into ``run_dir/cae``.
 
@@ -205,7 +206,10 @@ def train_cae(
 def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
     """The BC network of ``cfg.fusion`` and ``cfg.policy.head`` (normalisers unfitted)."""
     return BCNet(
-        instantiate(cfg.fusion.module), instantiate(cfg.policy.head, _partial_=True), latent_shape
+        instantiate(cfg.fusion.module),
+        instantiate(cfg.policy.head, _partial_=True),
+        latent_shape,
+        cfg.policy.target,
     )
 
 
