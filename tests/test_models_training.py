@@ -7,7 +7,7 @@ from hydra.utils import instantiate
 
 from tactile_lfd.models.figures import image_grid, log_image
 from tactile_lfd.models.losses import bc_loss
-from tactile_lfd.models.modules import CAEModule
+from tactile_lfd.models.modules import BCModule, CAEModule
 from tactile_lfd.models.toy_data import toy_episodes
 from tactile_lfd.models.training import (
     build_bc_net,
@@ -227,3 +227,22 @@ def test_default_trainer_with_rich_progress_bar_runs(compose_cfg, episodes, tmp_
     )
     assert cfg.trainer.callbacks[0]._target_.endswith("RichProgressBar")
     assert train_bc(cfg, episodes, fresh_encoder(cfg), tmp_path)["val_loss"] > 0
+
+
+def test_state_noise_perturbs_training_poses_and_their_delta_targets(tiny_cfg, episodes):
+    cfg = tiny_cfg("policy.state_noise=[0.003,0.03]")
+    net = build_bc_net(cfg, (16, 16, 16))
+    demo = episodes[0]
+    batch = {"proprio": torch.from_numpy(demo.proprio).repeat(50, 1)}
+    batch["action"] = batch["proprio"] + 0.001
+    module = BCModule(net, instantiate(cfg.policy.optimizer), 1.0, cfg.policy.state_noise)
+    torch.manual_seed(0)
+    noisy = module._perturbed(batch)
+    noise = noisy["proprio"] - batch["proprio"]
+    assert noise[:, :3].std().item() == pytest.approx(0.003, rel=0.1)
+    assert noise[:, 3:6].std().item() == pytest.approx(0.03, rel=0.1)
+    # the label is the same command, seen from the perturbed pose
+    target = net.targets(noisy["action"], noisy["proprio"])
+    torch.testing.assert_close(target, 0.001 - noise)
+    quiet = BCModule(net, instantiate(cfg.policy.optimizer), 1.0)
+    assert quiet._perturbed(batch) is batch

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import pytorch_lightning as pl
@@ -88,18 +88,43 @@ class BCModule(StageModule):
     of ``latents`` ``(B, 2, C, L, L)``, ``ssim`` ``(B, 2)``, ``proprio`` ``(B, 12)`` and
     ``action`` ``(B, 12)``.
 
+    State noise (training batches only): each measured pose is perturbed by Gaussian noise
+    of ``state_noise`` stds, ``[position (m), rotation vector (rad)]``, before it enters
+    the network and the target (:meth:`BCNet.targets`): with the ``delta`` target the
+    label becomes "the demonstrated command, from where the noise put the tip", so the
+    network learns to steer back onto the demonstrated path instead of integrating its
+    errors; with the ``absolute`` target it cannot copy its proprio input.
+
     Args:
         net: The BC network, normalisers fitted.
         optimizer: Partial optimizer.
         lambda_rel: Weight of the relative-position term.
+        state_noise: ``(2,)`` stds of the training perturbation of the measured poses.
     """
 
     stage = "bc"
     net: BCNet
 
-    def __init__(self, net: BCNet, optimizer: OptimizerFactory, lambda_rel: float) -> None:
+    def __init__(
+        self,
+        net: BCNet,
+        optimizer: OptimizerFactory,
+        lambda_rel: float,
+        state_noise: Sequence[float] = (0.0, 0.0),
+    ) -> None:
         super().__init__(net, optimizer)
         self.lambda_rel = lambda_rel
+        position, rotation = (float(v) for v in state_noise)
+        self.register_buffer(
+            "state_noise", torch.tensor(([position] * 3 + [rotation] * 3) * 2), persistent=False
+        )
+
+    def _perturbed(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        """``batch`` with its ``proprio`` ``(B, 12)`` perturbed by the state noise."""
+        if not bool(self.state_noise.any()):
+            return batch
+        noise = torch.randn_like(batch["proprio"]) * self.state_noise
+        return {**batch, "proprio": batch["proprio"] + noise}
 
     def _loss(self, batch: dict[str, torch.Tensor]) -> BCLoss:
         predicted = self.net(batch["latents"], batch["ssim"], batch["proprio"])
@@ -125,8 +150,8 @@ class BCModule(StageModule):
         )
 
     def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
-        """Loss of one batch."""
-        loss = self._loss(batch).total
+        """Loss of one batch, its measured poses perturbed by the state noise."""
+        loss = self._loss(self._perturbed(batch)).total
         self.log("train/loss", loss, prog_bar=True, batch_size=len(batch["action"]))
         return loss
 

@@ -120,13 +120,16 @@ class PolicyConfig:
     ``target`` is what the head predicts: ``delta`` (the commanded poses' displacement
     from the measured ones) or ``absolute`` (the commanded poses); see
     :mod:`tactile_lfd.models.bc_net`. ``lambda_rel`` weighs the relative-position term of
-    the loss (see :func:`tactile_lfd.models.losses.bc_loss`).
+    the loss (see :func:`tactile_lfd.models.losses.bc_loss`). ``state_noise`` are the stds
+    ``[position (m), rotation vector (rad)]`` of the perturbation of the measured poses in
+    training batches (see :class:`tactile_lfd.models.modules.BCModule`).
     """
 
     name: str = MISSING
     head: HeadConfig = field(default_factory=HeadConfig)
     tactile: TactileStreamConfig = field(default_factory=TactileStreamConfig)
     target: str = "delta"
+    state_noise: list[float] = field(default_factory=lambda: [0.0, 0.0])
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     lambda_rel: float = 1.0
     kinds: list[str] = field(default_factory=lambda: ["demo"])

@@ -253,7 +253,9 @@ def train_bc(
         num_workers=cfg.train.num_workers,
     )
     net.fit_normalizers(datamodule.train_arrays())
-    module = BCModule(net, instantiate(cfg.policy.optimizer), cfg.policy.lambda_rel)
+    module = BCModule(
+        net, instantiate(cfg.policy.optimizer), cfg.policy.lambda_rel, cfg.policy.state_noise
+    )
     trainer, best, val, test = _fit_and_evaluate(
         cfg, module, datamodule, stage_dir, cfg.policy.max_epochs
     )
