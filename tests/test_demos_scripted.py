@@ -43,7 +43,7 @@ def test_regrasps_after_a_knock_off(compose_cfg):
 
 def test_turns_to_the_contact_patch_of_a_misjudged_yaw(compose_cfg):
     """With the eye 15 degrees off, the tips turn to the object's yaw while squeezing."""
-    cfg = compose_cfg(*SMALL, "task.time_limit=3.5")
+    cfg = compose_cfg(*SMALL, "task.time_limit=3.5", "demonstrator.params.sight=true")
     env = sim.make_env(cfg)
     expert = build_demonstrator(cfg.demonstrator, cfg)
     yaws = []
@@ -75,7 +75,7 @@ def _quat_of_yaw(yaw: float) -> np.ndarray:
 
 
 def test_reads_no_privileged_key_after_the_first_observation(compose_cfg):
-    cfg = compose_cfg(*SMALL, "task.hold_duration=0.3")
+    cfg = compose_cfg(*SMALL, "task.hold_duration=0.3", "demonstrator.params.sight=true")
     env = sim.make_env(cfg)
     expert = build_demonstrator(cfg.demonstrator, cfg)
     time_step = env.reset()

@@ -1,12 +1,13 @@
-# The scripted expert standing in for the paper's teleoperator: approach (sight of the
-# object's initial pose only), lower to the desk, close until contact, squeeze, roll-and-lift,
-# hold, re-grasp after a drop; reacts to proprioception and tactile frames only.
+# The scripted expert standing in for the paper's teleoperator: approach (blind by default:
+# at the nominal centre, as the policy, which has no vision, must), lower to the desk, close
+# until contact, squeeze, roll-and-lift, hold, re-grasp after a drop; reacts to
+# proprioception and tactile frames only.
 # Schema and units: tactile_lfd/demos/schema.py (metres, radians, seconds).
 defaults:
   - scripted_schema
 
 params:
-  sight: true           # false: a blind approach at the nominal centre, touch finds the object
+  sight: false          # true: approach where the object is seen (its initial pose, once)
   blind_margin: 0.02
   approach_time: 0.7
   lower_time: 0.4
@@ -42,3 +43,7 @@ params:
     tremor_time: 0.25
     sight_position: 0.0015
     sight_yaw: 0.052
+  execution_noise:       # DART: perturb the executed command, record the one meant
+    position: 0.0
+    angle: 0.0
+    time: 0.2

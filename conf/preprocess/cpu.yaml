@@ -8,6 +8,6 @@ mask_radius: 0.95
 image_median_kernel: 1     # pins are ~1.5 px at 64 px: a median filter would erase them
 ssim_window: 7
 command_median_kernel: 5   # frames (~83 ms at 60 Hz)
-command_lead: 0.0          # s; 0.016667 targets the action issued at each frame
+command_lead: 0.0166667   # s, one frame: the target is the command issued at each frame
 chunk_frames: 64
 strict: false

@@ -8,6 +8,6 @@ mask_radius: 0.95
 image_median_kernel: 5
 ssim_window: 7
 command_median_kernel: 5
-command_lead: 0.0
+command_lead: 0.0166667   # s, one frame: the target is the command issued at each frame
 chunk_frames: 64
 strict: false

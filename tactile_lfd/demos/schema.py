@@ -117,7 +117,7 @@ class ScriptedParams:
         execution_noise: Perturbations of the executed command (not recorded as labels).
     """
 
-    sight: bool = True
+    sight: bool = False
     blind_margin: float = 0.02
     approach_time: float = 0.7
     lower_time: float = 0.4
