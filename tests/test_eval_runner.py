@@ -79,7 +79,8 @@ def test_one_and_two_workers_give_identical_results(tiny_cfg, tmp_path):
                    "eval.video.per_protocol=1")
     torch.manual_seed(0)
     policy = fresh_policy(cfg)
-    # untrained, but its outputs are millimetres from the measured pose: episodes run their course
+    # untrained, but its outputs are millimetres about the home pose: episodes run their course
+    policy.net.action_norm.mean.copy_(torch.tensor(list(cfg.robot.home_pose)))
     policy.net.action_norm.std.fill_(1e-3)
     weights = save_policy(policy, tmp_path / "policy.pt")
     runs = {}

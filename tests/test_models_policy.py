@@ -110,7 +110,7 @@ def test_decode_undoes_the_targets(compose_cfg, demos, target):
 def test_delta_target_is_the_displacement_and_its_command_follows_the_proprio(
     compose_cfg, demos
 ):
-    policy, data = build(compose_cfg, demos)
+    policy, data = build(compose_cfg, demos, "policy.target=delta")
     net, arrays = policy.net, data.train_arrays()
     assert net.target == "delta"
     displacement = arrays["action"] - arrays["proprio"]

@@ -230,7 +230,7 @@ def test_default_trainer_with_rich_progress_bar_runs(compose_cfg, episodes, tmp_
 
 
 def test_state_noise_perturbs_training_poses_and_their_delta_targets(tiny_cfg, episodes):
-    cfg = tiny_cfg("policy.state_noise=[0.003,0.03]")
+    cfg = tiny_cfg("policy.state_noise=[0.003,0.03]", "policy.target=delta")
     net = build_bc_net(cfg, (16, 16, 16))
     demo = episodes[0]
     batch = {"proprio": torch.from_numpy(demo.proprio).repeat(50, 1)}

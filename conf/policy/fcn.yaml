@@ -7,9 +7,10 @@ name: fcn
 head:
   hidden: [256, 256]
   output_dim: 12
-# what the head predicts: delta (the command's displacement from the measured pose; the
-# policy adds it back) or absolute (the command itself, which invites copying the proprio)
-target: delta
+# what the head predicts: absolute (the commanded poses, the paper's), or delta (their
+# displacement from the measured poses; the policy adds it back)
+target: absolute
+state_noise: [0.0, 0.0]   # stds of the training perturbation of the measured poses (m, rad)
 lambda_rel: 1.0
 optimizer:
   lr: 1.0e-3

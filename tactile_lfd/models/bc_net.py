@@ -2,14 +2,15 @@
 
 What the head predicts (``target``):
 
+- ``"absolute"`` (default, the paper's): the commanded poses ``a_t``.
 - ``"delta"``: the displacement ``a_t - s_t`` of the commanded poses from the measured
   ones (positions and rotation vectors component by component), standardised by its own
-  training-set statistics. The command at the env interface is still the absolute pose
-  ``s_t + delta`` (:meth:`BCNet.decode`). With an absolute target the next command is
-  almost the measured pose, so a network can fit it by copying its proprio input and
-  learns little of what touch says (the "copycat" problem of behaviour cloning); the
-  displacement is what differs from step to step: where to move and how hard to press.
-- ``"absolute"``: the commanded poses ``a_t`` themselves.
+  training-set statistics; the command at the env interface is still the absolute pose
+  ``s_t + delta`` (:meth:`BCNet.decode`). An absolute target is almost the measured pose,
+  so a network can fit it by copying its proprio input (the "copycat" problem); the
+  displacement is what differs from step to step. In closed loop, though, a displacement
+  policy integrates its errors (a bias is a drift), which 5 demonstrations do not teach it
+  to correct.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ class BCNet(nn.Module):
         fusion: nn.Module,
         head: Callable[..., nn.Module],
         latent_shape: Sequence[int],
-        target: str = "delta",
+        target: str = "absolute",
     ) -> None:
         super().__init__()
         if target not in TARGETS:

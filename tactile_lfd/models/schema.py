@@ -117,8 +117,8 @@ class TactileStreamConfig:
 class PolicyConfig:
     """The BC head, its loss and how it is trained (``train_bc``).
 
-    ``target`` is what the head predicts: ``delta`` (the commanded poses' displacement
-    from the measured ones) or ``absolute`` (the commanded poses); see
+    ``target`` is what the head predicts: ``absolute`` (the commanded poses) or ``delta``
+    (their displacement from the measured ones); see
     :mod:`tactile_lfd.models.bc_net`. ``lambda_rel`` weighs the relative-position term of
     the loss (see :func:`tactile_lfd.models.losses.bc_loss`). ``state_noise`` are the stds
     ``[position (m), rotation vector (rad)]`` of the perturbation of the measured poses in
@@ -128,7 +128,7 @@ class PolicyConfig:
     name: str = MISSING
     head: HeadConfig = field(default_factory=HeadConfig)
     tactile: TactileStreamConfig = field(default_factory=TactileStreamConfig)
-    target: str = "delta"
+    target: str = "absolute"
     state_noise: list[float] = field(default_factory=lambda: [0.0, 0.0])
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     lambda_rel: float = 1.0

@@ -62,8 +62,12 @@ def build_trainer(
         max_epochs: Epochs of this stage.
         callbacks: Stage-specific callbacks, added to the configured ones.
 
+    ``last.ckpt`` is written by a callback of its own after every epoch: Lightning 2.6
+    writes a ``save_last`` checkpoint only when a top-k one is written, so after the best
+    epoch it would keep the best weights, and a resumed run would restart from there.
+
     Returns:
-        The trainer and its checkpoint callback.
+        The trainer and its best-checkpoint callback.
     """
     checkpoint = ModelCheckpoint(
         dirpath=stage_dir / "checkpoints",
@@ -71,12 +75,17 @@ def build_trainer(
         monitor="val/loss",
         mode="min",
         save_top_k=1,
-        save_last=True,
         auto_insert_metric_name=False,
+    )
+    last = ModelCheckpoint(
+        dirpath=stage_dir / "checkpoints",
+        filename=LAST.removesuffix(".ckpt"),
+        save_top_k=1,
+        enable_version_counter=False,
     )
     trainer = instantiate(
         cfg.trainer,
-        callbacks=[checkpoint, *callbacks, *instantiate(cfg.trainer.callbacks)],
+        callbacks=[checkpoint, last, *callbacks, *instantiate(cfg.trainer.callbacks)],
         logger=build_loggers(cfg.logger, stage_dir) or False,
         max_epochs=max_epochs,
         default_root_dir=str(stage_dir),
@@ -139,13 +148,19 @@ def _fit_and_evaluate(
         datamodule=datamodule,
         ckpt_path=resume_checkpoint(cfg.train.resume, module.stage, stage_dir),
     )
-    best = checkpoint.best_model_path or checkpoint.last_model_path
+    best = checkpoint.best_model_path or _last_written(stage_dir)
     [val] = trainer.validate(module, datamodule=datamodule, ckpt_path=best or None, verbose=False)
     test = {}
     if len(datamodule.datasets["test"]):
         [test] = trainer.test(module, datamodule=datamodule, ckpt_path=best or None, verbose=False)
     close_loggers(trainer.loggers)
     return trainer, best, val, test
+
+
+def _last_written(stage_dir: Path) -> str:
+    """The stage's ``last.ckpt``, or ``""`` if none was written."""
+    path = stage_dir / "checkpoints" / LAST
+    return str(path) if path.is_file() else ""
 
 
 def _stage_dir(run_dir: str | Path, stage: str) -> Path:
