@@ -117,13 +117,19 @@ class TactileStreamConfig:
 class PolicyConfig:
     """The BC head, its loss and how it is trained (``train_bc``).
 
-    ``lambda_rel`` weighs the relative-position term of the loss (see
-    :func:`tactile_lfd.models.losses.bc_loss`).
+    ``target`` is what the head predicts: ``absolute`` (the commanded poses) or ``delta``
+    (their displacement from the measured ones); see
+    :mod:`tactile_lfd.models.bc_net`. ``lambda_rel`` weighs the relative-position term of
+    the loss (see :func:`tactile_lfd.models.losses.bc_loss`). ``state_noise`` are the stds
+    ``[position (m), rotation vector (rad)]`` of the perturbation of the measured poses in
+    training batches (see :class:`tactile_lfd.models.modules.BCModule`).
     """
 
     name: str = MISSING
     head: HeadConfig = field(default_factory=HeadConfig)
     tactile: TactileStreamConfig = field(default_factory=TactileStreamConfig)
+    target: str = "absolute"
+    state_noise: list[float] = field(default_factory=lambda: [0.0, 0.0])
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     lambda_rel: float = 1.0
     kinds: list[str] = field(default_factory=lambda: ["demo"])
