@@ -37,6 +37,20 @@ def test_grasps_the_vial_from_random_poses(compose_cfg, seed):
     assert run_episode(compose_cfg(*SMALL), "initial_pose", seed) == "success"
 
 
+def test_linear_moves_leave_rest_at_once_and_min_jerk_ones_do_not():
+    from tactile_lfd.demos.scripted import PROFILES
+
+    assert PROFILES["linear"](0.05) == pytest.approx(0.05)
+    assert PROFILES["min_jerk"](0.05) < 0.002  # ~10 s^3: a pose-only policy sees no motion
+    for profile in PROFILES.values():
+        assert (profile(0.0), profile(1.0), profile(2.0)) == (0.0, 1.0, 1.0)
+
+
+def test_the_min_jerk_expert_still_grasps(compose_cfg):
+    cfg = compose_cfg(*SMALL, "demonstrator.params.profile=min_jerk")
+    assert run_episode(cfg, "initial_pose", 1) == "success"
+
+
 def test_regrasps_after_a_knock_off(compose_cfg):
     assert run_episode(compose_cfg(*SMALL), "regrasp", 1) == "success"
 

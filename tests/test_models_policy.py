@@ -138,6 +138,17 @@ def test_delta_target_is_the_displacement_and_its_command_follows_the_proprio(
     )
 
 
+def test_step_fraction_executes_part_of_the_displacement(compose_cfg, demos):
+    policy, data = build(compose_cfg, demos, "policy.target=delta", "policy.step_fraction=0.25")
+    net, arrays = policy.net, data.train_arrays()
+    action, proprio = arrays["action"], arrays["proprio"]
+    normalised = net.action_norm(net.targets(action, proprio))
+    torch.testing.assert_close(net.decode(normalised, proprio),
+                               proprio + 0.25 * (action - proprio), rtol=1e-5, atol=1e-6)
+    with pytest.raises(ValueError, match="only with policy.target=delta"):
+        build_bc_net(compose_cfg("encoder=cae_small", "policy.step_fraction=0.5"), (16, 16, 16))
+
+
 def test_unknown_target_fails_when_built(compose_cfg):
     cfg = compose_cfg("encoder=cae_small", "policy.target=velocity")
     with pytest.raises(ValueError, match="policy.target='velocity'"):

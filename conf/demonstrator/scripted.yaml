@@ -9,6 +9,7 @@ defaults:
 params:
   sight: false          # true: approach where the object is seen (its initial pose, once)
   blind_margin: 0.02
+  profile: linear        # constant-speed moves (min_jerk: at rest at both ends of each move)
   approach_time: 0.7
   lower_time: 0.4
   wide: 0.045            # each tip's start distance from the grasp centre (fits 28.6 mm)

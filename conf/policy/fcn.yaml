@@ -10,6 +10,7 @@ head:
 # what the head predicts: absolute (the commanded poses, the paper's), or delta (their
 # displacement from the measured poses; the policy adds it back)
 target: absolute
+step_fraction: 1.0        # target=delta: part of the displacement executed per step
 state_noise: [0.0, 0.0]   # stds of the training perturbation of the measured poses (m, rad)
 lambda_rel: 1.0
 optimizer:

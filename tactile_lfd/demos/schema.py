@@ -86,6 +86,11 @@ class ScriptedParams:
             -- what a policy without vision can learn to imitate.
         blind_margin: Extra opening of each tip for a blind approach (the initial-pose
             range).
+        profile: How each planned move (approach, lower, roll, lift, open) runs in time:
+            ``linear`` (constant speed: the command at a pose does not depend on how long
+            the hand has been there, so a policy that sees only the current pose can
+            imitate it) or ``min_jerk`` (starts and stops at rest, like a reaching arm; a
+            pose-only policy stalls at every rest).
         approach_time: Home to above the desk beside the object.
         lower_time: Down to the desk (also after ``open``).
         wide: Distance of each tip's centre from the grasp centre before closing.
@@ -119,6 +124,7 @@ class ScriptedParams:
 
     sight: bool = False
     blind_margin: float = 0.02
+    profile: str = "linear"
     approach_time: float = 0.7
     lower_time: float = 0.4
     wide: float = 0.045

@@ -62,10 +62,19 @@ class Phase(str, enum.Enum):
     OPEN = "open"
 
 
-def _smooth(progress: float) -> float:
-    """Minimum-jerk profile on [0, 1]."""
+def _min_jerk(progress: float) -> float:
+    """Minimum-jerk profile on [0, 1]: at rest at both ends."""
     s = float(np.clip(progress, 0.0, 1.0))
     return s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
+
+
+def _linear(progress: float) -> float:
+    """Constant-speed profile on [0, 1]."""
+    return float(np.clip(progress, 0.0, 1.0))
+
+
+PROFILES = {"linear": _linear, "min_jerk": _min_jerk}
+"""Progress of a planned move against elapsed fraction (``params.profile``)."""
 
 
 def _blend(start: GraspCommand, end: GraspCommand, s: float) -> GraspCommand:
@@ -280,7 +289,8 @@ class ScriptedDemonstrator:
             contacts: The tips' contacts (``None``: pure plan).
             target: Depth to track (``None``: only keep each depth inside ``depth_band``).
         """
-        s = _smooth(self._time / self._duration) if np.isfinite(self._duration) else 1.0
+        progress = PROFILES[self.params.profile]
+        s = progress(self._time / self._duration) if np.isfinite(self._duration) else 1.0
         planned = _blend(self._from, self._to, s)
         if contacts is not None:
             for side in SIDES:

@@ -10,7 +10,10 @@ What the head predicts (``target``):
   so a network can fit it by copying its proprio input (the "copycat" problem); the
   displacement is what differs from step to step. In closed loop, though, a displacement
   policy integrates its errors (a bias is a drift), which 5 demonstrations do not teach it
-  to correct.
+  to correct. ``step_fraction`` executes only that fraction of the predicted
+  displacement per control step: with a target several frames ahead
+  (``preprocess.command_lead``), ``step_fraction = control period / lead`` executes its
+  average per-step part, a label less dominated by tremor and tracking noise.
 """
 
 from __future__ import annotations
@@ -47,11 +50,15 @@ class BCNet(nn.Module):
         head: Callable[..., nn.Module],
         latent_shape: Sequence[int],
         target: str = "absolute",
+        step_fraction: float = 1.0,
     ) -> None:
         super().__init__()
         if target not in TARGETS:
             raise ValueError(f"policy.target={target!r}: expected one of {TARGETS}")
-        self.target = target
+        if not 0.0 < step_fraction <= 1.0 or (step_fraction != 1.0 and target != "delta"):
+            raise ValueError(f"policy.step_fraction={step_fraction}: must be in (0, 1], and "
+                             "below 1 only with policy.target=delta")
+        self.target, self.step_fraction = target, step_fraction
         self.fusion = fusion
         self.input_shape = tuple(fusion.output_shape(latent_shape, PROPRIO_DIM))
         self.head = head(input_shape=self.input_shape)
@@ -82,10 +89,11 @@ class BCNet(nn.Module):
     def decode(self, predicted: torch.Tensor, proprio: torch.Tensor) -> torch.Tensor:
         """Absolute metric commands ``(B, 12)`` from normalised predictions ``(B, 12)``.
 
-        Undoes the normalisation, then :meth:`targets` (adds ``proprio`` for ``delta``).
+        Undoes the normalisation, then :meth:`targets` (adds ``step_fraction`` of the
+        displacement to ``proprio`` for ``delta``).
         """
         target = self.action_norm.inverse(predicted)
-        return target + proprio if self.target == "delta" else target
+        return proprio + self.step_fraction * target if self.target == "delta" else target
 
     def fit_normalizers(self, batch: dict[str, torch.Tensor]) -> None:
         """Fit every normaliser on the training set ``batch`` (keys as in ``forward`` + action).

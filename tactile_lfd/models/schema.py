@@ -129,6 +129,8 @@ class PolicyConfig:
     head: HeadConfig = field(default_factory=HeadConfig)
     tactile: TactileStreamConfig = field(default_factory=TactileStreamConfig)
     target: str = "absolute"
+    # with target=delta: the part of the predicted displacement executed per control step
+    step_fraction: float = 1.0
     state_noise: list[float] = field(default_factory=lambda: [0.0, 0.0])
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     lambda_rel: float = 1.0

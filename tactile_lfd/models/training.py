@@ -225,6 +225,7 @@ def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
         instantiate(cfg.policy.head, _partial_=True),
         latent_shape,
         cfg.policy.target,
+        cfg.policy.step_fraction,
     )
 
 
