@@ -6,10 +6,14 @@ multirun), ``python run.py -m experiment=comparison`` (the study),
 ``python run.py -m hparams_search=bc_optuna`` (a sweep).
 """
 
-import hydra
-from omegaconf import DictConfig
+import os
 
-from tactile_lfd.config import register_configs
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen scene camera, before mujoco loads
+
+import hydra  # noqa: E402
+from omegaconf import DictConfig  # noqa: E402
+
+from tactile_lfd.config import register_configs  # noqa: E402
 
 register_configs()
 

@@ -66,10 +66,19 @@ def run_episodes(
 ) -> Iterator[EpisodeRecord]:
     """Run ``specs`` in ``eval.workers`` processes; yield each record as it completes.
 
-    An episode whose worker dies (which breaks the pool: every unfinished episode with it)
-    is recorded as a failure with the pool's error as its reason.
+    One worker runs the episodes in this process (no pool: also inside a launcher's
+    worker, e.g. joblib's, where a nested pool may not start). An episode whose worker
+    dies (which breaks the pool: every unfinished episode with it) is recorded as a failure
+    with the pool's error as its reason.
+
+    Raises:
+        RuntimeError: If the pool breaks before any episode finished (it could not start
+            its workers): nothing was measured, and nothing is recorded as a failure.
     """
     workers = max(1, min(cfg.eval.workers or available_cores(), len(specs)))
+    if workers == 1:
+        yield from _run_here(cfg, specs, weights, run_dir)
+        return
     container = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
     os.environ.setdefault("MUJOCO_GL", "egl")  # read by dm_control when a worker imports it
     with ProcessPoolExecutor(
@@ -79,11 +88,29 @@ def run_episodes(
         initargs=(container, weights, str(run_dir)),
     ) as pool:
         futures = {pool.submit(_run_in_worker, spec): spec for spec in specs}
-        for future in as_completed(futures):
+        for finished, future in enumerate(as_completed(futures)):
             try:
-                yield future.result()
+                record = future.result()
             except BrokenProcessPool as error:
-                yield _lost(futures[future], error)
+                if not finished:
+                    raise RuntimeError(f"the evaluation's worker pool broke before any "
+                                       f"episode finished: {error}") from error
+                record = _lost(futures[future], error)
+            yield record
+
+
+def _run_here(
+    cfg: DictConfig, specs: Sequence[EpisodeSpec], weights: PolicyWeights | None, run_dir: Path
+) -> Iterator[EpisodeRecord]:
+    """Run ``specs`` one after another in this process, with ``eval.torch_threads``."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(cfg.eval.torch_threads)
+    try:
+        agent = AGENTS[str(getattr(cfg.eval.agent, "value", cfg.eval.agent))](cfg, weights)
+        for spec in specs:
+            yield run_episode(cfg, spec, agent, run_dir)
+    finally:
+        torch.set_num_threads(threads)
 
 
 def evaluate(
