@@ -29,3 +29,26 @@ def compose_cfg() -> Callable[..., DictConfig]:
             return compose("config", overrides=list(overrides))
 
     return _compose
+
+
+@pytest.fixture
+def save_stage_checkpoints() -> Callable[..., dict]:
+    """Save a policy's encoder and BC net as the two training stages' checkpoints.
+
+    Returns ``(policy, folder, optimizer) -> results`` with ``cae.checkpoint`` and
+    ``bc.checkpoint``, as ``run_stages`` would hold them.
+    """
+    import torch
+
+    from tactile_lfd.models.modules import BCModule, CAEModule
+
+    def _save(policy, folder: Path, optimizer) -> dict:
+        results = {}
+        for stage, module in (("cae", CAEModule(policy.encoder, optimizer)),
+                              ("bc", BCModule(policy.net, optimizer, 1.0))):
+            path = folder / f"{stage}.ckpt"
+            torch.save({"state_dict": module.state_dict(), "stage": stage}, path)
+            results[stage] = {"checkpoint": str(path)}
+        return results
+
+    return _save

@@ -19,7 +19,6 @@ from tactile_lfd.evaluation.episode import run_episode
 from tactile_lfd.evaluation.protocols import plan
 from tactile_lfd.evaluation.runner import evaluate, evaluate_stage
 from tactile_lfd.evaluation.weights import fresh_policy, save_policy
-from tactile_lfd.models.modules import BCModule, CAEModule
 
 TINY = ("tactile.width=64", "tactile.height=48", "preprocess.image_size=32",
         "encoder=cae_small", "eval.time_limit=0.25", "eval.progress=false",
@@ -146,18 +145,13 @@ def test_policy_agent_needs_weights(tiny_cfg, tmp_path):
         evaluate(tiny_cfg(), None, tmp_path)
 
 
-def test_evaluate_stage_finds_the_runs_checkpoints(tiny_cfg, tmp_path):
+def test_evaluate_stage_finds_the_runs_checkpoints(tiny_cfg, tmp_path, save_stage_checkpoints):
     cfg = tiny_cfg("eval.protocols=[regrasp]", "eval.episodes=1", "eval.workers=1",
                    "eval.video.per_protocol=0")
     with pytest.raises(FileNotFoundError, match="train_cae"):
         evaluate_stage(cfg, tmp_path, {})
     policy = fresh_policy(cfg)
     optimizer = instantiate(cfg.encoder.optimizer)
-    results = {}
-    for stage, module in (("cae", CAEModule(policy.encoder, optimizer)),
-                          ("bc", BCModule(policy.net, optimizer, 1.0))):
-        path = tmp_path / f"{stage}.ckpt"
-        torch.save({"state_dict": module.state_dict(), "stage": stage}, path)
-        results[stage] = {"checkpoint": str(path)}
+    results = save_stage_checkpoints(policy, tmp_path, optimizer)
     entry = evaluate_stage(cfg, tmp_path, results)["regrasp"]
     assert entry["episodes"] == 1 and entry["agent"] == "policy"

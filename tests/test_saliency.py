@@ -20,7 +20,6 @@ from tactile_lfd.analysis.saliency import saliency_specs, saliency_stage
 from tactile_lfd.data.atomic import write_json_atomic
 from tactile_lfd.evaluation.protocols import plan
 from tactile_lfd.evaluation.weights import fresh_policy
-from tactile_lfd.models.modules import BCModule, CAEModule
 from tactile_lfd.models.normalizer import Normalizer
 from tactile_lfd.pipeline import run_stages
 
@@ -107,7 +106,7 @@ def test_stages_of_a_synthetic_grasp():
 
 @pytest.mark.parametrize("fmt", ["npz", "json"])
 def test_saliency_stage_on_a_policy_rollout_writes_figure_arrays_and_report(
-    compose_cfg, tmp_path, fmt
+    compose_cfg, tmp_path, fmt, save_stage_checkpoints
 ):
     cfg = compose_cfg(*TINY, f"saliency.format={fmt}", "stage=[saliency,report]")
     with pytest.raises(FileNotFoundError, match="train_cae"):
@@ -118,12 +117,7 @@ def test_saliency_stage_on_a_policy_rollout_writes_figure_arrays_and_report(
     policy.net.action_norm.mean.copy_(torch.tensor(list(cfg.robot.home_pose)))
     policy.net.action_norm.std.fill_(1e-3)
     optimizer = instantiate(cfg.encoder.optimizer)
-    results = {}
-    for stage, module in (("cae", CAEModule(policy.encoder, optimizer)),
-                          ("bc", BCModule(policy.net, optimizer, 1.0))):
-        path = tmp_path / f"{stage}.ckpt"
-        torch.save({"state_dict": module.state_dict(), "stage": stage}, path)
-        results[stage] = {"checkpoint": str(path)}
+    results = save_stage_checkpoints(policy, tmp_path, optimizer)
 
     out = saliency_stage(cfg, tmp_path, results)
 
