@@ -14,6 +14,7 @@ sweep.
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import shutil
 from collections.abc import Sequence
@@ -142,13 +143,21 @@ def efficiency_figure(points: Sequence[tuple[int, Pooled]], protocol: str, path:
 
 
 def saliency_png(groups: dict[str, list[Job]], extra: Path | None = None) -> Path | None:
-    """The first saliency figure of a proposed-network job, else of the ``extra`` run."""
+    """A saliency figure of a proposed-network job (else of the ``extra`` run).
+
+    The figure of a successful rollout when there is one (``results.json``'s
+    ``saliency.episodes``), else the first.
+    """
     folders = [job.path for job in groups.get("proposed", [])] + ([extra] if extra else [])
-    for folder in folders:
-        found = sorted(Path(folder).glob("saliency/*.png"))
-        if found:
-            return found[0]
-    return None
+    found: list[Path] = []
+    for folder in map(Path, folders):
+        results = folder / "results.json"
+        saliency = json.loads(results.read_text()).get("saliency") if results.is_file() else None
+        for episode in (saliency or {}).get("episodes", []):
+            if episode.get("outcome") == "success":
+                return folder / episode["figure"]
+        found += sorted(folder.glob("saliency/*.png"))
+    return found[0] if found else None
 
 
 def write_results(sweep_dir: str | Path, out: str | Path, notes: str | Path | None = None,
