@@ -21,7 +21,7 @@ from pathlib import Path
 from common import save
 
 ROOT = Path(__file__).resolve().parents[1]
-STAGES = ("collect", "preprocess", "train_cae", "train_bc", "evaluate", "report")
+STAGES = ("collect", "preprocess", "train_cae", "train_bc", "evaluate", "saliency", "report")
 
 
 def run_default(data_root: Path, run_dir: Path, overrides: list[str]) -> tuple[float, dict]:

@@ -46,14 +46,8 @@ def run(name: str) -> str:
     return section
 
 
-def main(names: list[str]) -> None:
-    """Run the named benchmarks (all by default) and write the document.
-
-    The document holds the latest section of every benchmark, so rerunning one keeps the
-    others' figures.
-    """
-    for name in names or [n for n in TITLES if (HERE / f"bench_{n}.py").is_file()]:
-        run(name)
+def assemble() -> None:
+    """Write the document from the latest section of every benchmark."""
     sections = [(RESULTS / f"{n}.section.md").read_text() for n in TITLES
                 if (RESULTS / f"{n}.section.md").is_file()]
     header = (
@@ -65,6 +59,18 @@ def main(names: list[str]) -> None:
     )
     DOC.write_text("\n".join([header, *sections]))
     print(DOC.read_text())
+
+
+def main(names: list[str]) -> None:
+    """Run the named benchmarks (all by default) and write the document.
+
+    The document holds the latest section of every benchmark, so rerunning one keeps the
+    others' figures. ``--assemble`` only rewrites the document from the sections.
+    """
+    if names != ["--assemble"]:
+        for name in names or [n for n in TITLES if (HERE / f"bench_{n}.py").is_file()]:
+            run(name)
+    assemble()
 
 
 if __name__ == "__main__":
