@@ -52,3 +52,20 @@ def save_stage_checkpoints() -> Callable[..., dict]:
         return results
 
     return _save
+
+
+@pytest.fixture
+def write_tiny_video() -> Callable[[Path], Path]:
+    """Write a 3-frame 64x48 black MP4 at a path (folders created); returns the path."""
+    import cv2
+    import numpy as np
+
+    def _write(path: Path) -> Path:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), 30, (64, 48))
+        for _ in range(3):
+            writer.write(np.zeros((48, 64, 3), np.uint8))
+        writer.release()
+        return path
+
+    return _write

@@ -5,8 +5,6 @@ import multiprocessing
 import time
 from pathlib import Path
 
-import cv2
-import numpy as np
 import pytest
 
 from tactile_lfd.artifacts import MARKER, cached_artifact, config_key, link_into
@@ -90,7 +88,8 @@ def test_lookup_names_the_missing_key():
         lookup(results, "bc.val_los")
 
 
-def test_wandb_runs_are_grouped_by_experiment_and_tagged(compose_cfg, tmp_path):
+def test_wandb_runs_are_grouped_by_experiment_and_tagged(compose_cfg, tmp_path,
+                                                        write_tiny_video):
     cfg = compose_cfg("logger=[csv,wandb]")
     context = JobContext(tmp_path, ["variant=flatten", "seed=1"], "comparison", True)
     fill_tracking(cfg, context)
@@ -105,12 +104,7 @@ def test_wandb_runs_are_grouped_by_experiment_and_tagged(compose_cfg, tmp_path):
                                          "episodes": 20, "successes": 18}}}
     metrics = flat_metrics(results)
     assert metrics["eval/initial_pose/success_rate"] == 0.9 and "bc/test_loss" not in metrics
-    video = tmp_path / "eval" / "videos" / "initial_pose_000.mp4"
-    video.parent.mkdir(parents=True)
-    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"mp4v"), 30, (64, 48))
-    for _ in range(3):
-        writer.write(np.zeros((48, 64, 3), np.uint8))
-    writer.release()
+    write_tiny_video(tmp_path / "eval" / "videos" / "initial_pose_000.mp4")
     log_job(cfg, results, context)
     [run_dir] = (tmp_path / "wandb").glob("offline-run-*")
     assert any(run_dir.glob("*.wandb"))

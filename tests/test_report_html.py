@@ -30,7 +30,7 @@ def records(protocol, outcomes, groups=None):
                           outcome, 30, 0.5, 0.1) for i, outcome in enumerate(outcomes)]
 
 
-def make_job(path, fusion, successes):
+def make_job(path, fusion, successes, write_video):
     (path / ".hydra").mkdir(parents=True)
     (path / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump([f"fusion={fusion}", "seed=0"]))
     logger = CSVLogger(str(path / "bc"), name="csv")
@@ -42,12 +42,7 @@ def make_job(path, fusion, successes):
     figures.mkdir(parents=True)
     cv2.imwrite(str(figures / "cae_reconstructions.png"),
                 np.tile(np.arange(64, dtype=np.uint8)[None] * 4, (32, 1)))
-    video = path / "eval" / "videos" / "initial_pose_000.mp4"
-    video.parent.mkdir(parents=True)
-    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"mp4v"), 30, (64, 48))
-    for _ in range(3):
-        writer.write(np.zeros((48, 64, 3), np.uint8))
-    writer.release()
+    write_video(path / "eval" / "videos" / "initial_pose_000.mp4")
     outcomes = ["success"] * successes + ["timeout", "dropped"] * ((6 - successes) // 2)
     evaluation = {
         "initial_pose": summarize(records("initial_pose", outcomes)),
@@ -62,9 +57,9 @@ def make_job(path, fusion, successes):
 
 
 @pytest.fixture
-def sweep(tmp_path):
-    make_job(tmp_path / "0", "tile", 4)
-    make_job(tmp_path / "1", "flatten", 2)
+def sweep(tmp_path, write_tiny_video):
+    make_job(tmp_path / "0", "tile", 4, write_tiny_video)
+    make_job(tmp_path / "1", "flatten", 2, write_tiny_video)
     return tmp_path
 
 
