@@ -278,7 +278,8 @@ def summary(results: dict[str, Any]) -> Table:
     for name, stage in results["stages"].items():
         cached = " (cached)" if stage["cached"] else ""
         table.add_row(f"stage {name}", f"{stage['seconds']:.1f} s{cached}")
-    for section, keys in (("cae", ("val_mse", "val_ssim")), ("bc", ("val_loss", "test_loss"))):
+    for section, keys in (("cae", ("val_mse", "val_ssim")),
+                          ("bc", ("val_loss", "test_loss", "test_loss_next"))):
         for key in keys:
             value = (results.get(section) or {}).get(key)
             if value is not None:

@@ -21,7 +21,7 @@ def flat_metrics(results: dict[str, Any]) -> dict[str, float]:
     """The job's scalar results under DESIGN's slash keys (``eval/<protocol>/...``)."""
     metrics: dict[str, float] = {}
     for section, keys in (("cae", ("val_mse", "val_ssim", "val_loss")),
-                          ("bc", ("val_loss", "test_loss"))):
+                          ("bc", ("val_loss", "test_loss", "test_loss_next"))):
         for key in keys:
             value = (results.get(section) or {}).get(key)
             if value is not None:

@@ -5,7 +5,12 @@ import pytest
 import torch
 from hydra.utils import instantiate
 
-from tactile_lfd.models.datamodules import DemoDataModule, heldout_split, split_by_episode
+from tactile_lfd.models.datamodules import (
+    DemoDataModule,
+    action_chunks,
+    heldout_split,
+    split_by_episode,
+)
 from tactile_lfd.models.latents import encode_episodes
 from tactile_lfd.models.policy import Policy
 from tactile_lfd.models.schema import SplitConfig
@@ -21,14 +26,19 @@ def demos():
 
 
 def build(compose_cfg, demos, *overrides):
+    """A policy with fitted normalisers; one-frame chunks unless ``policy.chunk`` is given
+    (so that the command is the network's output, not a blend of steps)."""
+    if not any(o.startswith("policy.chunk=") for o in overrides):
+        overrides = (*overrides, "policy.chunk=1")
     cfg = compose_cfg("encoder=cae_small", *overrides)
     torch.manual_seed(0)
     encoder, net = instantiate(cfg.encoder.net), build_bc_net(cfg, (16, 16, 16))
     tactile = instantiate(cfg.policy.tactile)
     latents = encode_episodes(encoder, demos) if net.uses_tactile else None
-    data = DemoDataModule(demos, latents, tactile, split=SplitConfig(0.3, 0.0, 0), batch_size=4)
+    data = DemoDataModule(demos, latents, tactile, split=SplitConfig(0.3, 0.0, 0), batch_size=4,
+                          chunk=cfg.policy.chunk)
     net.fit_normalizers(data.train_arrays())
-    return Policy(encoder, net, tactile), data
+    return Policy(encoder, net, tactile, cfg.policy.ensemble_decay), data
 
 
 def act(policy, episode, t, proprio=None):
@@ -47,7 +57,7 @@ def test_act_matches_the_training_path(compose_cfg, demos, variant):
     first = next(e for e in demos if e.name == data.split_names["train"][0])
     with torch.no_grad():
         predicted = policy.net(item["latents"][None], item["ssim"][None], item["proprio"][None])
-        expected = policy.net.decode(predicted, item["proprio"][None])[0]
+        expected = policy.net.decode(predicted, item["proprio"][None])[0, 0]
     policy.reset()
     act(policy, first, 0)
     action = act(policy, first, 1)
@@ -112,7 +122,7 @@ def test_decode_undoes_the_targets(compose_cfg, demos, target):
     policy, data = build(compose_cfg, demos, f"policy.target={target}")
     net, arrays = policy.net, data.train_arrays()
     action, proprio = arrays["action"], arrays["proprio"]
-    normalised = net.action_norm(net.targets(action, proprio))
+    normalised = net.action_norm(net.targets(action, proprio)).flatten(1)
     torch.testing.assert_close(net.decode(normalised, proprio), action, rtol=1e-5, atol=1e-6)
 
 
@@ -122,9 +132,9 @@ def test_delta_target_is_the_displacement_and_its_command_follows_the_proprio(
     policy, data = build(compose_cfg, demos, "policy.target=delta")
     net, arrays = policy.net, data.train_arrays()
     assert net.target == "delta"
-    displacement = arrays["action"] - arrays["proprio"]
+    displacement = arrays["action"] - arrays["proprio"][:, None]
     torch.testing.assert_close(net.targets(arrays["action"], arrays["proprio"]), displacement)
-    torch.testing.assert_close(net.action_norm.mean, displacement.mean(0))
+    torch.testing.assert_close(net.action_norm.mean, displacement.mean((0, 1)))
     # the same tactile input at a shifted measured pose: only the proprio input changes,
     # and the command keeps its displacement from the pose when the head ignores it
     torch.nn.init.zeros_(net.head.fcn[-1].weight)
@@ -142,9 +152,10 @@ def test_step_fraction_executes_part_of_the_displacement(compose_cfg, demos):
     policy, data = build(compose_cfg, demos, "policy.target=delta", "policy.step_fraction=0.25")
     net, arrays = policy.net, data.train_arrays()
     action, proprio = arrays["action"], arrays["proprio"]
-    normalised = net.action_norm(net.targets(action, proprio))
+    normalised = net.action_norm(net.targets(action, proprio)).flatten(1)
     torch.testing.assert_close(net.decode(normalised, proprio),
-                               proprio + 0.25 * (action - proprio), rtol=1e-5, atol=1e-6)
+                               proprio[:, None] + 0.25 * (action - proprio[:, None]),
+                               rtol=1e-5, atol=1e-6)
     with pytest.raises(ValueError, match="only with policy.target=delta"):
         build_bc_net(compose_cfg("encoder=cae_small", "policy.step_fraction=0.5"), (16, 16, 16))
 
@@ -152,4 +163,51 @@ def test_step_fraction_executes_part_of_the_displacement(compose_cfg, demos):
 def test_unknown_target_fails_when_built(compose_cfg):
     cfg = compose_cfg("encoder=cae_small", "policy.target=velocity")
     with pytest.raises(ValueError, match="policy.target='velocity'"):
+        build_bc_net(cfg, (16, 16, 16))
+
+
+def test_action_chunks_are_the_next_frames_and_hold_the_last():
+    action = np.arange(4, dtype=np.float32)[:, None].repeat(12, 1)
+    chunks = action_chunks(action, 3)
+    assert chunks.shape == (4, 3, 12)
+    np.testing.assert_array_equal(chunks[:, :, 0], [[0, 1, 2], [1, 2, 3], [2, 3, 3], [3, 3, 3]])
+
+
+@pytest.mark.parametrize("target", ["delta", "absolute"])
+def test_a_chunked_head_predicts_k_frames_and_decodes_them(compose_cfg, demos, target):
+    policy, data = build(compose_cfg, demos, "policy.chunk=3", f"policy.target={target}")
+    net, arrays = policy.net, data.train_arrays()
+    action, proprio = arrays["action"], arrays["proprio"]
+    assert action.shape[1:] == (3, 12)
+    with torch.no_grad():
+        assert net(arrays["latents"][:2], arrays["ssim"][:2], proprio[:2]).shape == (2, 36)
+    normalised = net.action_norm(net.targets(action, proprio)).flatten(1)
+    torch.testing.assert_close(net.decode(normalised, proprio), action, rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.parametrize("decay", [0.0, 0.5])
+def test_temporal_ensemble_blends_each_chunks_prediction_for_now(compose_cfg, demos, decay):
+    policy, _ = build(compose_cfg, demos, "policy.chunk=3", f"policy.ensemble_decay={decay}")
+    episode = demos[0]
+    chunks = []
+    with torch.no_grad():
+        for t in range(4):  # the net's chunk of every step, as the policy computes it
+            policy.reset()
+            for s in range(t + 1):
+                act(policy, episode, s)
+            chunks.append(policy._chunks[0])
+    policy.reset()
+    actions = [act(policy, episode, t) for t in range(4)]
+    np.testing.assert_allclose(actions[0], chunks[0][0], rtol=1e-5, atol=1e-6)
+    # at step 3, the chunks of steps 3, 2, 1 predicted it at ages 0, 1, 2
+    weights = np.exp(decay * np.arange(3))
+    expected = (weights[0] * chunks[3][0] + weights[1] * chunks[2][1] + weights[2] * chunks[1][2])
+    np.testing.assert_allclose(actions[3], expected / weights.sum(), rtol=1e-5, atol=1e-6)
+    policy.reset()
+    np.testing.assert_allclose(act(policy, episode, 0), actions[0], rtol=1e-6)
+
+
+def test_chunk_below_one_fails_when_built(compose_cfg):
+    cfg = compose_cfg("encoder=cae_small", "policy.chunk=0")
+    with pytest.raises(ValueError, match="policy.chunk=0"):
         build_bc_net(cfg, (16, 16, 16))

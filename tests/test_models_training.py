@@ -67,7 +67,7 @@ def test_bc_fast_dev_run(tiny_cfg, episodes, tmp_path, variant, input_shape, bot
     cfg = tiny_cfg("trainer.fast_dev_run=true", f"variant={variant}")
     results = train_bc(cfg, episodes, fresh_encoder(cfg), tmp_path)
     assert results["input_shape"] == input_shape and results["bottleneck_shape"] == bottleneck
-    assert results["val_loss"] > 0 and results["test_loss"] > 0
+    assert results["val_loss"] > 0 and results["test_loss"] > 0 and results["test_loss_next"] > 0
 
 
 def test_cae_stage_writes_checkpoints_figures_and_metrics(tiny_cfg, episodes, tmp_path):
@@ -97,13 +97,13 @@ def test_bc_overfits_one_batch(tiny_cfg, episodes):
         "latents": torch.randn(12, 2, 16, 16, 16),
         "ssim": torch.from_numpy(demo.ssim),
         "proprio": torch.from_numpy(demo.proprio),
-        "action": torch.from_numpy(demo.action),
+        "action": torch.from_numpy(demo.action)[:, None],  # chunks of one frame
     }
     net.fit_normalizers(batch)
     optimizer = instantiate(cfg.policy.optimizer)(net.parameters())
 
     def loss():
-        predicted = net(batch["latents"], batch["ssim"], batch["proprio"])
+        predicted = net.chunked(net(batch["latents"], batch["ssim"], batch["proprio"]))
         target = net.targets(batch["action"], batch["proprio"])
         return bc_loss(predicted, target, net.action_norm, net.relative_norm, 1.0).total
 
@@ -233,7 +233,7 @@ def test_state_noise_perturbs_training_poses_and_their_delta_targets(tiny_cfg, e
     net = build_bc_net(cfg, (16, 16, 16))
     demo = episodes[0]
     batch = {"proprio": torch.from_numpy(demo.proprio).repeat(50, 1)}
-    batch["action"] = batch["proprio"] + 0.001
+    batch["action"] = batch["proprio"][:, None] + 0.001
     module = BCModule(net, instantiate(cfg.policy.optimizer), 1.0, cfg.policy.state_noise)
     torch.manual_seed(0)
     noisy = module._perturbed(batch)
@@ -242,6 +242,6 @@ def test_state_noise_perturbs_training_poses_and_their_delta_targets(tiny_cfg, e
     assert noise[:, 3:6].std().item() == pytest.approx(0.03, rel=0.1)
     # the label is the same command, seen from the perturbed pose
     target = net.targets(noisy["action"], noisy["proprio"])
-    torch.testing.assert_close(target, 0.001 - noise)
+    torch.testing.assert_close(target, 0.001 - noise[:, None])
     quiet = BCModule(net, instantiate(cfg.policy.optimizer), 1.0)
     assert quiet._perturbed(batch) is batch

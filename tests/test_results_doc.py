@@ -27,7 +27,8 @@ def make_job(path, variant, seed, successes, demos=5, saliency=False):
     write_json_atomic(path / "results.json", {
         "stages": {},
         "cae": {"val_mse": 0.01, "val_ssim": 0.95},
-        "bc": {"test_loss": 0.1 * (seed + 1), "demos": [f"demo_{i:04d}" for i in range(demos)]},
+        "bc": {"test_loss_next": 0.1 * (seed + 1),
+               "demos": [f"demo_{i:04d}" for i in range(demos)]},
         "eval": {"initial_pose": summary("initial_pose", successes),
                  "unseen_objects": summary("unseen_objects", successes // 2)},
     })

@@ -8,12 +8,16 @@ head:
   conv_channels: [32, 16, 1]
   bottleneck_size: 8
   hidden: [64]
-  output_dim: 12
 # what the head predicts: absolute (the commanded poses, the paper's), or delta (their
 # displacement from the measured poses; the policy adds it back)
 target: absolute
 step_fraction: 1.0        # target=delta: part of the displacement executed per step
 state_noise: [0.0, 0.0]   # stds of the training perturbation of the measured poses (m, rad)
+# action chunking (beyond the paper, after ACT): predict the next `chunk` frames' commands
+# at once (40 frames: 0.67 s); the policy executes the mean of every live chunk's prediction
+# for the current frame, weighted exp(decay * age in steps). chunk: 1 is the paper's head.
+chunk: 40
+ensemble_decay: 0.05
 lambda_rel: 1.0
 optimizer:
   lr: 1.0e-3

@@ -108,10 +108,11 @@ def pooled_table(jobs: Sequence[Job], protocols: Sequence[str]) -> Table:
         [name, str(len(group)),
          *((p.cell() if (p := pool(group, protocol)) else "-") for protocol in protocols),
          mean_std([v for j in group
-                   if isinstance(v := (j.results.get("bc") or {}).get("test_loss"), int | float)])]
+                   if isinstance(v := (j.results.get("bc") or {}).get("test_loss_next"),
+                                 int | float)])]
         for name, group in variants.items()
     ]
-    return Table(["variant", "seeds", *protocols, "bc.test_loss"], rows)
+    return Table(["variant", "seeds", *protocols, "bc.test_loss_next"], rows)
 
 
 def errors_table(jobs: Sequence[Job]) -> Table:

@@ -51,7 +51,7 @@ def fresh_policy(cfg: DictConfig) -> Policy:
     """An untrained :class:`Policy` of ``cfg.encoder``, ``fusion``, ``policy`` (identity norms)."""
     encoder = instantiate(cfg.encoder.net)
     net = build_bc_net(cfg, encoder.latent_shape)
-    return Policy(encoder.eval(), net, instantiate(cfg.policy.tactile))
+    return Policy(encoder.eval(), net, instantiate(cfg.policy.tactile), cfg.policy.ensemble_decay)
 
 
 def save_policy(policy: Policy, path: str | Path) -> Path:

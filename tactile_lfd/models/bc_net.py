@@ -14,6 +14,13 @@ What the head predicts (``target``):
   displacement per control step: with a target several frames ahead
   (``preprocess.command_lead``), ``step_fraction = control period / lead`` executes its
   average per-step part, a label less dominated by tremor and tracking noise.
+
+Action chunks (``chunk`` K > 1, after ACT's action chunking): the head predicts the targets
+of the next K frames at once, ``(B, K * 12)``; :meth:`BCNet.decode` gives them as commands
+``(B, K, 12)`` and :class:`~tactile_lfd.models.policy.Policy` blends the predictions that
+successive chunks made for the same frame (temporal ensembling). A chunk has to agree with
+itself over K frames, which smooths the single-frame noise of tremor and pauses in the
+labels, and the ensemble averages the errors of K forward passes instead of following one.
 """
 
 from __future__ import annotations
@@ -39,9 +46,12 @@ class BCNet(nn.Module):
         head: A partial of a head class, called with ``input_shape`` (the fusion's).
         latent_shape: ``(C, L, L)`` of one sensor's latent maps.
         target: What the head predicts, one of :data:`TARGETS` (module docstring).
+        step_fraction: With ``target="delta"``, the part of the displacement executed.
+        chunk: Frames predicted per forward pass, K (module docstring).
 
     Raises:
-        ValueError: If ``target`` is not one of :data:`TARGETS`.
+        ValueError: If ``target`` is not one of :data:`TARGETS`, ``step_fraction`` is out
+            of range, or ``chunk`` is below 1.
     """
 
     def __init__(
@@ -51,6 +61,7 @@ class BCNet(nn.Module):
         latent_shape: Sequence[int],
         target: str = "absolute",
         step_fraction: float = 1.0,
+        chunk: int = 1,
     ) -> None:
         super().__init__()
         if target not in TARGETS:
@@ -58,16 +69,19 @@ class BCNet(nn.Module):
         if not 0.0 < step_fraction <= 1.0 or (step_fraction != 1.0 and target != "delta"):
             raise ValueError(f"policy.step_fraction={step_fraction}: must be in (0, 1], and "
                              "below 1 only with policy.target=delta")
-        self.target, self.step_fraction = target, step_fraction
+        if chunk < 1:
+            raise ValueError(f"policy.chunk={chunk}: must be at least 1")
+        self.target, self.step_fraction, self.chunk = target, step_fraction, int(chunk)
         self.fusion = fusion
         self.input_shape = tuple(fusion.output_shape(latent_shape, PROPRIO_DIM))
-        self.head = head(input_shape=self.input_shape)
+        self.head = head(input_shape=self.input_shape, output_dim=ACTION_DIM * self.chunk)
         self.latent_shape = tuple(latent_shape)
         self.latent_norm = Normalizer(latent_shape[0], dim=2)
         self.ssim_norm = Normalizer(2)
         self.proprio_norm = Normalizer(PROPRIO_DIM)
-        self.action_norm = Normalizer(ACTION_DIM)
-        self.relative_norm = Normalizer(3, pooled=True)
+        # targets and their relative positions are (B, K, features)
+        self.action_norm = Normalizer(ACTION_DIM, dim=2)
+        self.relative_norm = Normalizer(3, dim=2, pooled=True)
 
     @property
     def uses_tactile(self) -> bool:
@@ -80,23 +94,32 @@ class BCNet(nn.Module):
         return tuple(self.head.bottleneck_shape)
 
     def targets(self, action: torch.Tensor, proprio: torch.Tensor) -> torch.Tensor:
-        """The metric training targets ``(B, 12)`` of commands ``action`` ``(B, 12)``.
+        """The metric training targets of commands ``action`` ``(B, K, 12)``, same shape.
 
-        ``action - proprio`` for the ``delta`` target, else ``action``.
+        ``action - proprio`` (``proprio`` ``(B, 12)``, the measured poses the chunk starts
+        from) for the ``delta`` target, else ``action``.
         """
-        return action - proprio if self.target == "delta" else action
+        return action - proprio[:, None] if self.target == "delta" else action
+
+    def chunked(self, predicted: torch.Tensor) -> torch.Tensor:
+        """Normalised predictions ``(B, K * 12)`` as ``(B, K, 12)``."""
+        return predicted.unflatten(-1, (self.chunk, ACTION_DIM))
 
     def decode(self, predicted: torch.Tensor, proprio: torch.Tensor) -> torch.Tensor:
-        """Absolute metric commands ``(B, 12)`` from normalised predictions ``(B, 12)``.
+        """Absolute metric commands ``(B, K, 12)`` from normalised predictions ``(B, K * 12)``.
 
         Undoes the normalisation, then :meth:`targets` (adds ``step_fraction`` of the
-        displacement to ``proprio`` for ``delta``).
+        displacement to ``proprio`` ``(B, 12)`` for ``delta``).
         """
-        target = self.action_norm.inverse(predicted)
-        return proprio + self.step_fraction * target if self.target == "delta" else target
+        target = self.action_norm.inverse(self.chunked(predicted))
+        if self.target == "delta":
+            return proprio[:, None] + self.step_fraction * target
+        return target
 
     def fit_normalizers(self, batch: dict[str, torch.Tensor]) -> None:
-        """Fit every normaliser on the training set ``batch`` (keys as in ``forward`` + action).
+        """Fit every normaliser on the training set ``batch``.
+
+        ``batch`` has the keys of ``forward``, and ``action`` ``(N, K, 12)``.
 
         ``action_norm`` standardises the targets (:meth:`targets`) and ``relative_norm``
         their relative-position part, so both loss terms are in units of the targets' own
@@ -122,7 +145,8 @@ class BCNet(nn.Module):
             proprio: ``(B, 12)`` measured poses.
 
         Returns:
-            ``(B, 12)`` normalised targets; :meth:`decode` makes them absolute commands.
+            ``(B, K * 12)`` normalised targets of the next K frames; :meth:`decode` makes
+            them absolute commands.
         """
         if self.uses_tactile:
             latents, ssim = self.latent_norm(latents), self.ssim_norm(ssim)

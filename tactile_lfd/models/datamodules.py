@@ -200,10 +200,26 @@ class TactileFramesDataModule(EpisodeDataModule):
         return self.episodes[0].tactile.shape[-1]
 
 
+def action_chunks(action: np.ndarray, chunk: int) -> np.ndarray:
+    """The commands of frames ``t .. t + chunk - 1`` for every frame ``t``.
+
+    Args:
+        action: ``(T, 12)`` one episode's commands.
+        chunk: Frames per chunk, K.
+
+    Returns:
+        ``(T, K, 12)``; a chunk that runs past the episode's end repeats its last command
+        (the robot holds it).
+    """
+    frames = np.minimum(np.arange(len(action))[:, None] + np.arange(chunk), len(action) - 1)
+    return action[frames]
+
+
 class StateActionPairs(Dataset):
     """``(s_t, a_t)`` pairs: dict items ``latents``, ``ssim``, ``proprio``, ``action``.
 
-    ``latents`` is ``(2, C, L, L)``, or ``(0,)`` when the fusion uses no touch.
+    ``latents`` is ``(2, C, L, L)``, or ``(0,)`` when the fusion uses no touch; ``action``
+    is ``(K, 12)``, the commands of a chunk of K frames starting at ``t``.
     """
 
     def __init__(self, arrays: dict[str, torch.Tensor]) -> None:
@@ -225,6 +241,7 @@ class DemoDataModule(EpisodeDataModule):
             ``None`` when the policy uses no touch.
         tactile: The tactile stream applied to each episode's latents and SSIM.
         *args: As for :class:`EpisodeDataModule`.
+        chunk: Frames of commands per sample, K (:func:`action_chunks`).
         **kwargs: As for :class:`EpisodeDataModule`.
     """
 
@@ -234,10 +251,11 @@ class DemoDataModule(EpisodeDataModule):
         latents: Sequence[np.ndarray] | None,
         tactile: LiveTactile,
         *args: Any,
+        chunk: int = 1,
         **kwargs: Any,
     ) -> None:
         super().__init__(episodes, *args, **kwargs)
-        self.latents, self.tactile = latents, tactile
+        self.latents, self.tactile, self.chunk = latents, tactile, chunk
 
     def make_dataset(self, indices: list[int]) -> StateActionPairs:
         """Pairs of the episodes at ``indices``, concatenated (none: empty arrays)."""
@@ -257,7 +275,7 @@ class DemoDataModule(EpisodeDataModule):
             "latents": latents,
             "ssim": ssim,
             "proprio": episode.proprio,
-            "action": episode.action,
+            "action": action_chunks(episode.action, self.chunk),
         }
         return {k: torch.as_tensor(np.array(v, np.float32)) for k, v in arrays.items()}
 

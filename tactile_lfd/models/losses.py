@@ -47,11 +47,13 @@ def bc_loss(
     relative_norm: Normalizer,
     lambda_rel: float,
 ) -> BCLoss:
-    """``||a - a_hat||^2 + lambda_rel ||(d - d_hat) / std_d||^2``, averaged over the batch.
+    """``||a - a_hat||^2 + lambda_rel ||(d - d_hat) / std_d||^2``, averaged.
+
+    The mean runs over the batch and the frames of a chunk.
 
     Args:
-        predicted: Normalised predicted actions ``(B, 12)``.
-        target: Metric targets ``(B, 12)``: commanded poses, or their displacement from
+        predicted: Normalised predicted actions ``(B, K, 12)`` (K frames of a chunk).
+        target: Metric targets ``(B, K, 12)``: commanded poses, or their displacement from
             the measured ones (module docstring).
         action_norm: The actions' normaliser.
         relative_norm: The normaliser of ``d`` (only its ``std`` matters: means cancel).

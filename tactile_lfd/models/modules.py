@@ -21,9 +21,11 @@ class StageModule(pl.LightningModule):
     """A module that trains ``net`` with ``optimizer`` and marks its checkpoints with its stage.
 
     The mark (``checkpoint["stage"]``) lets ``train.resume=<file>.ckpt`` find its stage.
+    ``monitor`` is the validation metric that picks the best checkpoint.
     """
 
     stage: str
+    monitor = "val/loss"
 
     def __init__(self, net: torch.nn.Module, optimizer: OptimizerFactory) -> None:
         super().__init__()
@@ -83,10 +85,12 @@ class BCModule(StageModule):
     """Trains a :class:`BCNet` with :func:`~tactile_lfd.models.losses.bc_loss`.
 
     Logs ``train/loss``, and ``<part>/loss``, ``<part>/loss_action`` and
-    ``<part>/loss_relative`` for ``part`` in val, test (each ``self.log`` costs about as
+    ``<part>/loss_relative`` (over the whole chunk), and ``<part>/loss_next`` (the loss of
+    the chunk's first frame only: the next command, what a chunk of 1 predicts) for
+    ``part`` in val, test (each ``self.log`` costs about as
     much as a forward pass of this small network, so training logs one). Batches are dicts
     of ``latents`` ``(B, 2, C, L, L)``, ``ssim`` ``(B, 2)``, ``proprio`` ``(B, 12)`` and
-    ``action`` ``(B, 12)``.
+    ``action`` ``(B, K, 12)`` (the commands of the next K frames, :attr:`BCNet.chunk`).
 
     State noise (training batches only): each measured pose is perturbed by Gaussian noise
     of ``state_noise`` stds, ``[position (m), rotation vector (rad)]``, before it enters
@@ -103,6 +107,9 @@ class BCModule(StageModule):
     """
 
     stage = "bc"
+    # the next command's loss: a long chunk's later frames forecast the expert's timing,
+    # which one validation demonstration cannot judge (they overfit within a few epochs)
+    monitor = "val/loss_next"
     net: BCNet
 
     def __init__(
@@ -126,11 +133,12 @@ class BCModule(StageModule):
         noise = torch.randn_like(batch["proprio"]) * self.state_noise
         return {**batch, "proprio": batch["proprio"] + noise}
 
-    def _loss(self, batch: dict[str, torch.Tensor]) -> BCLoss:
-        predicted = self.net(batch["latents"], batch["ssim"], batch["proprio"])
+    def _loss(self, batch: dict[str, torch.Tensor], frames: slice = slice(None)) -> BCLoss:
+        """The loss over the chunk's ``frames`` (all by default)."""
+        predicted = self.net.chunked(self.net(batch["latents"], batch["ssim"], batch["proprio"]))
         return bc_loss(
-            predicted.float(),
-            self.net.targets(batch["action"], batch["proprio"]),
+            predicted.float()[:, frames],
+            self.net.targets(batch["action"], batch["proprio"])[:, frames],
             self.net.action_norm,
             self.net.relative_norm,
             self.lambda_rel,
@@ -143,6 +151,7 @@ class BCModule(StageModule):
                 f"{part}/loss": loss.total,
                 f"{part}/loss_action": loss.action,
                 f"{part}/loss_relative": loss.relative,
+                f"{part}/loss_next": self._loss(batch, slice(0, 1)).total,
             },
             prog_bar=part == "val",
             batch_size=len(batch["action"]),

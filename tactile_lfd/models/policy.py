@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 import torch
 from torch import nn
@@ -18,20 +20,40 @@ class Policy(nn.Module):
     tactile images, the SSIM differences and the measured poses. The tactile stream makes
     the frozen-tactile baseline hold touch at the first step after :meth:`reset`.
 
+    Temporal ensembling (a network predicting chunks of K > 1 frames): the chunks of the
+    last K steps each hold a prediction for the current frame; the command is their mean
+    weighted by ``exp(ensemble_decay * age)``, age in steps (0 for the chunk just
+    predicted): a positive decay trusts the older predictions more, as in ACT, so the
+    command changes smoothly; 0 averages them alike.
+
     Args:
         encoder: Module with ``encode(images (B, 1, S, S)) -> (B, C, L, L)``.
         net: The trained BC network.
         tactile: The tactile stream the network was trained with.
+        ensemble_decay: The ensemble's weight exponent per step of age.
     """
 
-    def __init__(self, encoder: nn.Module, net: BCNet, tactile: LiveTactile) -> None:
+    def __init__(
+        self, encoder: nn.Module, net: BCNet, tactile: LiveTactile, ensemble_decay: float = 0.0
+    ) -> None:
         super().__init__()
         self.encoder, self.net, self.tactile = encoder, net, tactile
+        self.ensemble_decay = float(ensemble_decay)
+        self._chunks: deque[np.ndarray] = deque(maxlen=net.chunk)
         self.eval()
 
     def reset(self) -> None:
         """Start a new episode."""
         self.tactile.reset()
+        self._chunks.clear()
+
+    def _ensembled(self, chunk: np.ndarray) -> np.ndarray:
+        """Add this step's ``(K, 12)`` chunk; the ensembled ``(12,)`` command for now."""
+        self._chunks.appendleft(chunk)
+        ages = np.arange(len(self._chunks))
+        predictions = np.stack([c[age] for c, age in zip(self._chunks, ages, strict=True)])
+        weights = np.exp(self.ensemble_decay * (ages - ages[-1]))
+        return (weights @ predictions / weights.sum()).astype(np.float32)
 
     @torch.no_grad()
     def act(
@@ -60,5 +82,5 @@ class Policy(nn.Module):
             images = torch.as_tensor(np.stack([tactile_left, tactile_right]), device=device)
             latents = self.encoder.encode(binary_input(images[:, None]))[None]
             latents, ssim_t = self.tactile.step(latents, ssim_t)
-        action = self.net.decode(self.net(latents, ssim_t, proprio_t), proprio_t)
-        return action[0].cpu().numpy()
+        chunk = self.net.decode(self.net(latents, ssim_t, proprio_t), proprio_t)[0]
+        return self._ensembled(chunk.cpu().numpy())

@@ -93,7 +93,6 @@ class HeadConfig:
 
     _target_: str = "tactile_lfd.models.heads.FCNHead"
     hidden: list[int] = field(default_factory=lambda: [256, 256])
-    output_dim: int = 12
 
 
 @dataclass
@@ -122,7 +121,10 @@ class PolicyConfig:
     :mod:`tactile_lfd.models.bc_net`. ``lambda_rel`` weighs the relative-position term of
     the loss (see :func:`tactile_lfd.models.losses.bc_loss`). ``state_noise`` are the stds
     ``[position (m), rotation vector (rad)]`` of the perturbation of the measured poses in
-    training batches (see :class:`tactile_lfd.models.modules.BCModule`).
+    training batches (see :class:`tactile_lfd.models.modules.BCModule`). ``chunk`` is how
+    many commands the head predicts at once (the next ``chunk`` frames' targets; 1: only
+    the next) and ``ensemble_decay`` how the policy averages the predictions of one
+    frame from successive chunks (see :class:`tactile_lfd.models.policy.Policy`).
     """
 
     name: str = MISSING
@@ -132,6 +134,8 @@ class PolicyConfig:
     # with target=delta: the part of the predicted displacement executed per control step
     step_fraction: float = 1.0
     state_noise: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    chunk: int = 1
+    ensemble_decay: float = 0.0
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     lambda_rel: float = 1.0
     kinds: list[str] = field(default_factory=lambda: ["demo"])

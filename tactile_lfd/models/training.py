@@ -52,7 +52,11 @@ def close_loggers(loggers: Sequence[Logger]) -> None:
 
 
 def build_trainer(
-    cfg: DictConfig, stage_dir: Path, max_epochs: int, callbacks: Sequence[Callback] = ()
+    cfg: DictConfig,
+    stage_dir: Path,
+    max_epochs: int,
+    callbacks: Sequence[Callback] = (),
+    monitor: str = "val/loss",
 ) -> tuple[pl.Trainer, ModelCheckpoint]:
     """A Trainer from ``cfg.trainer`` and ``cfg.logger`` with best/last checkpointing.
 
@@ -61,6 +65,7 @@ def build_trainer(
         stage_dir: The stage's folder in the run directory.
         max_epochs: Epochs of this stage.
         callbacks: Stage-specific callbacks, added to the configured ones.
+        monitor: The validation metric whose minimum is the best checkpoint.
 
     ``last.ckpt`` is written by a callback of its own after every epoch: Lightning 2.6
     writes a ``save_last`` checkpoint only when a top-k one is written, so after the best
@@ -72,7 +77,7 @@ def build_trainer(
     checkpoint = ModelCheckpoint(
         dirpath=stage_dir / "checkpoints",
         filename="best-{epoch:03d}",
-        monitor="val/loss",
+        monitor=monitor,
         mode="min",
         save_top_k=1,
         auto_insert_metric_name=False,
@@ -142,7 +147,7 @@ def _fit_and_evaluate(
         The trainer, the best (else last) checkpoint path (``""`` if none was written), the
         validation metrics and the test metrics (empty without a test split).
     """
-    trainer, checkpoint = build_trainer(cfg, stage_dir, max_epochs, callbacks)
+    trainer, checkpoint = build_trainer(cfg, stage_dir, max_epochs, callbacks, module.monitor)
     trainer.fit(
         module,
         datamodule=datamodule,
@@ -226,6 +231,7 @@ def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
         latent_shape,
         cfg.policy.target,
         cfg.policy.step_fraction,
+        cfg.policy.chunk,
     )
 
 
@@ -250,8 +256,9 @@ def train_bc(
             split of ``cfg.policy.split`` (see :func:`~.datamodules.heldout_split`).
 
     Returns:
-        ``results.json``'s ``bc`` entries: ``val_loss``, ``test_loss`` (``None`` without a
-        test split), ``input_shape``, ``bottleneck_shape``, ``checkpoint`` (load it with
+        ``results.json``'s ``bc`` entries: ``val_loss``, ``test_loss`` (over whole chunks;
+        ``None`` without a test split), ``test_loss_next`` (the next frame's),
+        ``input_shape``, ``bottleneck_shape``, ``checkpoint`` (load it with
         :func:`load_policy`), ``latents_cached``, ``epochs``, ``global_step``.
     """
     pl.seed_everything(cfg.seed, workers=True)
@@ -271,6 +278,7 @@ def train_bc(
         batch_size=cfg.policy.batch_size,
         num_workers=cfg.train.num_workers,
         heldout=[e.name for e in heldout],
+        chunk=cfg.policy.chunk,
     )
     net.fit_normalizers(datamodule.train_arrays())
     module = BCModule(
@@ -282,6 +290,7 @@ def train_bc(
     return {
         "val_loss": val["val/loss"],
         "test_loss": test.get("test/loss"),
+        "test_loss_next": test.get("test/loss_next"),
         "input_shape": list(net.input_shape),
         "bottleneck_shape": list(net.bottleneck_shape),
         "checkpoint": best,
@@ -311,4 +320,4 @@ def load_policy(cfg: DictConfig, encoder: ConvAutoencoder, checkpoint: str | Pat
         cfg.policy.lambda_rel,
     )
     _load_weights(module, checkpoint)
-    return Policy(encoder, module.net, instantiate(cfg.policy.tactile))
+    return Policy(encoder, module.net, instantiate(cfg.policy.tactile), cfg.policy.ensemble_decay)
