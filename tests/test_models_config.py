@@ -37,7 +37,8 @@ def test_every_valid_pair_builds_a_net(compose_cfg, fusion, policy):
     cfg = compose_cfg(f"fusion={fusion}", f"policy={policy}")
     net = build_bc_net(cfg, (16, 16, 16))
     out = net(torch.zeros(2, 2, 16, 16, 16), torch.zeros(2, 2), torch.zeros(2, 12))
-    assert out.shape == (2, 12)
+    assert out.shape == (2, 12 * cfg.policy.chunk)
+    assert net.decode(out, torch.zeros(2, 12)).shape == (2, cfg.policy.chunk, 12)
     instantiate(cfg.policy.optimizer)(net.parameters())
     instantiate(cfg.policy.tactile)
 

@@ -68,7 +68,7 @@ def test_conv_fcn_head_bottleneck_is_1x8x8(compose_cfg):
     assert net.bottleneck_shape == (1, 8, 8)
     assert net.head.conv(torch.zeros(4, 46, 16, 16)).shape == (4, 1, 8, 8)
     action = net(torch.zeros(4, 2, 16, 16, 16), torch.zeros(4, 2), torch.zeros(4, 12))
-    assert action.shape == (4, 12)
+    assert action.shape == (4, 12 * net.chunk)  # a chunk of the next frames' commands
 
 
 def test_heads_refuse_inputs_of_the_wrong_rank():
