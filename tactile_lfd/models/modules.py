@@ -133,25 +133,25 @@ class BCModule(StageModule):
         noise = torch.randn_like(batch["proprio"]) * self.state_noise
         return {**batch, "proprio": batch["proprio"] + noise}
 
-    def _loss(self, batch: dict[str, torch.Tensor], frames: slice = slice(None)) -> BCLoss:
-        """The loss over the chunk's ``frames`` (all by default)."""
+    def _predict(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+        """Normalised predictions and metric targets of ``batch``, both ``(B, K, 12)``."""
         predicted = self.net.chunked(self.net(batch["latents"], batch["ssim"], batch["proprio"]))
+        return predicted.float(), self.net.targets(batch["action"], batch["proprio"])
+
+    def _loss(self, predicted: torch.Tensor, target: torch.Tensor) -> BCLoss:
         return bc_loss(
-            predicted.float()[:, frames],
-            self.net.targets(batch["action"], batch["proprio"])[:, frames],
-            self.net.action_norm,
-            self.net.relative_norm,
-            self.lambda_rel,
+            predicted, target, self.net.action_norm, self.net.relative_norm, self.lambda_rel
         )
 
     def _evaluate(self, batch: dict[str, torch.Tensor], part: str) -> None:
-        loss = self._loss(batch)
+        predicted, target = self._predict(batch)
+        loss = self._loss(predicted, target)
         self.log_dict(
             {
                 f"{part}/loss": loss.total,
                 f"{part}/loss_action": loss.action,
                 f"{part}/loss_relative": loss.relative,
-                f"{part}/loss_next": self._loss(batch, slice(0, 1)).total,
+                f"{part}/loss_next": self._loss(predicted[:, :1], target[:, :1]).total,
             },
             prog_bar=part == "val",
             batch_size=len(batch["action"]),
@@ -160,7 +160,7 @@ class BCModule(StageModule):
 
     def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
         """Loss of one batch, its measured poses perturbed by the state noise."""
-        loss = self._loss(self._perturbed(batch)).total
+        loss = self._loss(*self._predict(self._perturbed(batch))).total
         self.log("train/loss", loss, prog_bar=True, batch_size=len(batch["action"]))
         return loss
 
