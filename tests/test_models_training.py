@@ -1,5 +1,7 @@
 """Training stages on tiny toy data: fast dev runs, overfitting, checkpoints, exact resume."""
 
+import csv
+
 import numpy as np
 import pytest
 import torch
@@ -245,3 +247,14 @@ def test_state_noise_perturbs_training_poses_and_their_delta_targets(tiny_cfg, e
     torch.testing.assert_close(target, 0.001 - noise[:, None])
     quiet = BCModule(net, instantiate(cfg.policy.optimizer), 1.0)
     assert quiet._perturbed(batch) is batch
+
+
+@pytest.mark.parametrize("monitor", ["val/loss_next", "val/loss"])
+def test_bc_keeps_the_checkpoint_of_the_monitored_loss(tiny_cfg, episodes, tmp_path, monitor):
+    cfg = tiny_cfg("policy.max_epochs=4", "policy.chunk=3", f"policy.monitor={monitor}")
+    results = train_bc(cfg, episodes, fresh_encoder(cfg), tmp_path)
+    with next((tmp_path / "bc").rglob("metrics.csv")).open() as f:
+        rows = [r for r in csv.DictReader(f) if r.get(monitor)]
+    per_epoch = {int(r["epoch"]): float(r[monitor]) for r in rows[:4]}  # then the final val
+    best_epoch = min(per_epoch, key=per_epoch.get)
+    assert results["checkpoint"].endswith(f"best-{best_epoch:03d}.ckpt")

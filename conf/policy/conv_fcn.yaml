@@ -18,6 +18,7 @@ state_noise: [0.0, 0.0]   # stds of the training perturbation of the measured po
 # for the current frame, weighted exp(decay * age in steps). chunk: 1 is the paper's head.
 chunk: 40
 ensemble_decay: 0.05
+monitor: val/loss_next    # the best checkpoint's: the next command's loss (val/loss: the chunk's)
 lambda_rel: 1.0
 optimizer:
   lr: 1.0e-3

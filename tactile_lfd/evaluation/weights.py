@@ -23,7 +23,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from tactile_lfd.models.policy import Policy
-from tactile_lfd.models.training import build_bc_net, load_encoder, load_policy
+from tactile_lfd.models.training import assemble_policy, build_bc_net, load_encoder, load_policy
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ def fresh_policy(cfg: DictConfig) -> Policy:
     """An untrained :class:`Policy` of ``cfg.encoder``, ``fusion``, ``policy`` (identity norms)."""
     encoder = instantiate(cfg.encoder.net)
     net = build_bc_net(cfg, encoder.latent_shape)
-    return Policy(encoder.eval(), net, instantiate(cfg.policy.tactile), cfg.policy.ensemble_decay)
+    return assemble_policy(cfg, encoder.eval(), net)
 
 
 def save_policy(policy: Policy, path: str | Path) -> Path:

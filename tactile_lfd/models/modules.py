@@ -104,12 +104,13 @@ class BCModule(StageModule):
         optimizer: Partial optimizer.
         lambda_rel: Weight of the relative-position term.
         state_noise: ``(2,)`` stds of the training perturbation of the measured poses.
+        monitor: The validation metric that picks the best checkpoint: ``val/loss_next``
+            (the next command's loss; a long chunk's later frames forecast the expert's
+            timing, which one validation demonstration cannot judge, and overfit within a
+            few epochs) or ``val/loss`` (the whole chunk's).
     """
 
     stage = "bc"
-    # the next command's loss: a long chunk's later frames forecast the expert's timing,
-    # which one validation demonstration cannot judge (they overfit within a few epochs)
-    monitor = "val/loss_next"
     net: BCNet
 
     def __init__(
@@ -118,8 +119,10 @@ class BCModule(StageModule):
         optimizer: OptimizerFactory,
         lambda_rel: float,
         state_noise: Sequence[float] = (0.0, 0.0),
+        monitor: str = "val/loss_next",
     ) -> None:
         super().__init__(net, optimizer)
+        self.monitor = monitor
         self.lambda_rel = lambda_rel
         position, rotation = (float(v) for v in state_noise)
         self.register_buffer(

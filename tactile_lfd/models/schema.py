@@ -136,6 +136,8 @@ class PolicyConfig:
     state_noise: list[float] = field(default_factory=lambda: [0.0, 0.0])
     chunk: int = 1
     ensemble_decay: float = 0.0
+    # the validation metric of the best checkpoint: val/loss_next or val/loss (whole chunk)
+    monitor: str = "val/loss_next"
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     lambda_rel: float = 1.0
     kinds: list[str] = field(default_factory=lambda: ["demo"])

@@ -282,7 +282,11 @@ def train_bc(
     )
     net.fit_normalizers(datamodule.train_arrays())
     module = BCModule(
-        net, instantiate(cfg.policy.optimizer), cfg.policy.lambda_rel, cfg.policy.state_noise
+        net,
+        instantiate(cfg.policy.optimizer),
+        cfg.policy.lambda_rel,
+        cfg.policy.state_noise,
+        cfg.policy.monitor,
     )
     trainer, best, val, test = _fit_and_evaluate(
         cfg, module, datamodule, stage_dir, cfg.policy.max_epochs
@@ -320,4 +324,9 @@ def load_policy(cfg: DictConfig, encoder: ConvAutoencoder, checkpoint: str | Pat
         cfg.policy.lambda_rel,
     )
     _load_weights(module, checkpoint)
-    return Policy(encoder, module.net, instantiate(cfg.policy.tactile), cfg.policy.ensemble_decay)
+    return assemble_policy(cfg, encoder, module.net)
+
+
+def assemble_policy(cfg: DictConfig, encoder: ConvAutoencoder, net: BCNet) -> Policy:
+    """The :class:`Policy` of ``encoder``, ``net`` and ``cfg.policy``'s stream and ensemble."""
+    return Policy(encoder, net, instantiate(cfg.policy.tactile), cfg.policy.ensemble_decay)
