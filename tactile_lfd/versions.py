@@ -21,6 +21,11 @@ DISTRIBUTION = "tactile_lfd"
 CHECKED = ("mujoco", "dm-control", "torch")
 """Packages whose version changes physics, loading or numerics: checked at start."""
 RESTORE = 'pip install -c constraints.txt torch==2.13.0 -e ".[dev]"'
+SIMULATION_REVISION = 2
+"""The revision of the simulated task's physics and scripted expert. Bumped by every change
+that alters what a simulated episode records (2: the re-grasp trials' knock-off rod, the
+object's rolling friction on the desk), it is part of the keys of collected datasets and
+cached evaluations, so that none recorded before is reused."""
 SKIP = "TACTILE_LFD_SKIP_VERSION_CHECK"
 """Set (to anything) to skip :func:`check`: ``tools/deps.py upstream`` tries newer releases."""
 

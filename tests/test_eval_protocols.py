@@ -6,7 +6,7 @@ from hydra.errors import ConfigCompositionException
 from tactile_lfd.demos.collect import episode_seed as collection_seed
 from tactile_lfd.evaluation.protocols import PROTOCOLS, plan
 from tactile_lfd.evaluation.seeds import episode_seed
-from tactile_lfd.sim import ALL_TASKS, UNSEEN_OBJECTS
+from tactile_lfd.sim import ALL_TASKS, UNSEEN_OBJECTS, load
 
 
 def test_default_plan_runs_every_protocol_50_times(compose_cfg):
@@ -78,3 +78,14 @@ def test_episodes_below_one_are_rejected(compose_cfg):
 def test_unknown_objects_and_directions_fail_before_any_episode(compose_cfg, override):
     with pytest.raises(ValueError, match=override.split("=")[0]):
         plan(compose_cfg(override))
+
+
+def test_only_the_regrasp_trials_carry_a_configured_knock_off(compose_cfg):
+    cfg = compose_cfg("task.knock_off.speed=0.1", "eval.episodes=1")
+    specs = {s.protocol: s for s in plan(cfg)}
+    assert specs["regrasp"].settings["knock_off"]["speed"] == pytest.approx(0.1)
+    assert all("knock_off" not in s.settings for p, s in specs.items() if p != "regrasp")
+    env = load(specs["regrasp"].task, seed=0, **specs["regrasp"].settings)
+    assert env.task.settings.knock_off.enabled
+    assert env.task.settings.knock_off.speed == pytest.approx(0.1)
+    assert not load("pinch_grasp", seed=0).task.settings.knock_off.enabled

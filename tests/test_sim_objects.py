@@ -59,9 +59,13 @@ def test_tip_object_contacts_have_the_desk_stiffness_of_the_skin(name):
     reduced = tip_mass * obj.mass / (tip_mass + obj.mass)
     assert scene.stiffness(reduced, pair.solref, pair.solimp[1]) == pytest.approx(expected)
     assert pair.friction[0] == pytest.approx(np.sqrt(tactile.friction * obj.friction))
-    # skin, core and housing of both tips against the object and against the desk, and the
-    # object against the desk
-    assert model.npair == 13
+    # skin, core and housing of both tips against the object and against the desk, the
+    # object against the desk, and the knock-off rod against the object (its only contact)
+    assert model.npair == 14
+    rod = model.pair("knocker_object")
+    assert {model.geom(int(rod.geom1[0])).name, model.geom(int(rod.geom2[0])).name} == {
+        "knocker", "object"}
+    assert model.geom("knocker").contype == 0 and model.geom("knocker").conaffinity == 0
 
 
 @pytest.mark.parametrize("name", ["vial", "marker", "foam_roll"])

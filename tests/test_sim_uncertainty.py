@@ -9,7 +9,6 @@ from tactile_lfd import sim
 from tactile_lfd.demos.base import rollout
 from tactile_lfd.demos.factory import build_demonstrator
 from tactile_lfd.sim import open_loop
-from tactile_lfd.sim.perturbations import PushSchedule
 from tactile_lfd.sim.pinch_grasp import home_in_world, poses_to_vector
 from tactile_lfd.sim.registry import make_env
 
@@ -121,31 +120,6 @@ def test_a_bad_range_from_the_command_line_fails_at_task_build(compose_cfg):
     cfg = compose_cfg(*FRAMES, "task.uncertainty.table_height=0.02")
     with pytest.raises(ValueError, match=r"task\.uncertainty\.table_height=0\.02.*\[0, 0\.006\]"):
         make_env(cfg)
-    cfg = compose_cfg(*FRAMES, "task.uncertainty.knock_off_force=[2,1]")
-    with pytest.raises(ValueError, match=r"task\.uncertainty\.knock_off_force"):
-        make_env(cfg)
-
-
-def test_a_configured_knock_off_replaces_the_tasks_and_stops_once_free():
-    env = sim.load("pinch_grasp_regrasp", seed=2, render_tactile=False,
-                   uncertainty={"knock_off_force": [2.0, 3.0], "knock_off_lateral": [0.5, 0.8]},
-                   **SMALL)
-    env.reset()
-    pushes = env.task.schedule.pushes
-    down = [p for p in pushes if p.direction == "down"]
-    sideways = [p for p in pushes if p.direction in ("left", "right")]
-    assert len(down) == 1 and 2.0 <= down[0].force <= 3.0
-    assert len(sideways) == 1 and 0.5 <= sideways[0].force <= 0.8
-    assert (sideways[0].onset, sideways[0].duration) == (down[0].onset, down[0].duration)
-    rig = env.task._rig
-    knocks = PushSchedule(pushes)
-    knocks.grasp_time = 1.0
-    start = 1.0 + down[0].onset
-    ramp = rig.knock_off_forces(knocks, np.array([start, start + down[0].duration / 2]))
-    np.testing.assert_allclose(ramp[0], 0.0)
-    assert ramp[1][2] == pytest.approx(-down[0].force / 2)
-    # nothing pinched: the whole force is cut
-    np.testing.assert_array_equal(rig.knock_off_cut(env.physics, ramp[1]), ramp[1])
 
 
 def _expert_outcome(compose_cfg, task: str, seed: int) -> str:

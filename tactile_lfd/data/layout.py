@@ -21,6 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from tactile_lfd.data.artifacts import config_key
 from tactile_lfd.data.dataset import Dataset
+from tactile_lfd.versions import SIMULATION_REVISION
 
 KIND_INDEX = {"demo": 0, "cae_trial": 1}
 PREFIX = {"demo": "demo", "cae_trial": "cae"}
@@ -39,7 +40,9 @@ def fingerprint(cfg: DictConfig, kind: str) -> str:
 
     Both kinds depend on ``data.seed``, ``data.compression``, ``task``, ``tactile`` and
     ``robot``; demonstrations also on ``demonstrator``, CAE trials on ``collect.explorer``
-    (:data:`COLLECT_KEYS`). Counts, workers and progress bars do not count.
+    (:data:`COLLECT_KEYS`), and all on the simulation's revision
+    (:data:`~tactile_lfd.versions.SIMULATION_REVISION`). Counts, workers and progress bars do
+    not count.
     """
     resolved = OmegaConf.to_container(cfg, resolve=True)
     payload = {key: resolved.get(key) for key in SETTINGS_KEYS}
@@ -47,6 +50,7 @@ def fingerprint(cfg: DictConfig, kind: str) -> str:
     payload["collect"] = {k: resolved["collect"][k] for k in COLLECT_KEYS[kind]}
     if kind == "demo":
         payload["demonstrator"] = resolved["demonstrator"]
+    payload["simulation_revision"] = SIMULATION_REVISION
     return config_key(payload)
 
 

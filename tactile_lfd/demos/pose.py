@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from tactile_lfd.sim.pinch_grasp import POSE_DIM, poses_to_vector
+from tactile_lfd.sim.physics import POSE_DIM, poses_to_vector
 from tactile_lfd.sim.rotations import quat_multiply, rotvec_to_quat
 
 SIDES = ("left", "right")

@@ -30,7 +30,7 @@ from tactile_lfd.demos.pose import SIDES, side_poses
 from tactile_lfd.demos.schema import RandomContactParams
 from tactile_lfd.demos.variability import Variability
 from tactile_lfd.sim.open_loop import Keyframes
-from tactile_lfd.sim.pinch_grasp import poses_to_vector
+from tactile_lfd.sim.physics import poses_to_vector
 from tactile_lfd.sim.rotations import quat_multiply, rotvec_to_quat
 from tactile_lfd.structured import to_dataclass
 

@@ -155,6 +155,7 @@ class ScriptedDemonstrator:
             wide = p.wide
         else:
             seen_xy, seen_yaw, wide = centre[:2], 0.0, p.wide + p.blind_margin
+        self._wide = wide
         # each tip's desk offset (m): felt by the first lowering, or known (zero)
         self._desk = dict.fromkeys(SIDES, None if p.desk_search else 0.0)
         self._z_offsets = dict.fromkeys(SIDES, 0.0)
@@ -305,11 +306,14 @@ class ScriptedDemonstrator:
         self._enter(Phase.LOWER, (start.z - bottom) / DESK_SEARCH_SPEED)
 
     def _start_open(self) -> None:
-        """Unroll and open wide about the tips' midpoint, where a dropped object lies."""
+        """Unroll and open about the tips' midpoint, where a dropped object lies.
+
+        As wide as the first approach: a knocked-off object may lie against either tip.
+        """
         p = self.params
         start = self._cmd
         midpoint = start.centre + (start.right - start.left) / 2 * start.closing_axis[:2]
-        width = max(p.wide, (start.left + start.right) / 2)
+        width = max(self._wide, (start.left + start.right) / 2)
         self._plan(start, replace(start, centre=midpoint, left=width, right=width, roll=0.0))
         self._lost = dict.fromkeys(SIDES, 0.0)
         self._enter(Phase.OPEN, self._vary.duration(p.open_time))

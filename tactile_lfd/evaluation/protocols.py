@@ -8,11 +8,11 @@ A protocol maps an episode index to the task it runs and that task's settings:
   objects); episodes are grouped by object;
 - ``pushes``: ``pinch_grasp_disturbance`` pushed ``eval.pushes.count`` times from
   ``eval.pushes.directions[i % len]`` during the hold; grouped by direction;
-- ``regrasp``: ``pinch_grasp_regrasp``: a knock-off push drops the object, success needs a
-  new hold.
+- ``regrasp``: ``pinch_grasp_regrasp``: a knock-off rod pushes the held object down out of
+  the pinch onto the desk (``task.knock_off``), success needs a new hold.
 
 Every protocol shares the physical settings of ``cfg.task`` (rates, success criterion,
-workspace, frictions; not its object, initial pose, pushes or time limit) and the sensors
+workspace, frictions; not its object, initial pose, pushes, knock-off or time limit) and the sensors
 and robot of ``cfg.tactile`` and ``cfg.robot``; tactile frames are always rendered.
 """
 
@@ -29,7 +29,7 @@ from tactile_lfd.sim.objects import OBJECTS
 from tactile_lfd.sim.perturbations import DIRECTIONS
 from tactile_lfd.sim.registry import SETTINGS
 
-PROTOCOL_KEYS = ("object", "initial_pose", "pushes", "random_pushes", "time_limit")
+PROTOCOL_KEYS = ("object", "initial_pose", "pushes", "random_pushes", "knock_off", "time_limit")
 """Task settings a protocol decides; the others come from ``cfg.task``."""
 
 Trial = tuple[str, dict[str, Any], str | None]
@@ -93,8 +93,10 @@ def pushes(cfg: DictConfig, index: int) -> Trial:
 
 
 def regrasp(cfg: DictConfig, index: int) -> Trial:
-    """The task's knock-off push, then a new grasp."""
-    return "pinch_grasp_regrasp", {"object": _object(cfg)}, None
+    """The knock-off rod of ``task.knock_off`` (turned on), then a new grasp."""
+    knock_off = OmegaConf.to_container(cfg.task.knock_off, resolve=True)
+    settings = {"object": _object(cfg), "knock_off": {**knock_off, "enabled": True}}
+    return "pinch_grasp_regrasp", settings, None
 
 
 PROTOCOLS: dict[str, Callable[[DictConfig, int], Trial]] = {

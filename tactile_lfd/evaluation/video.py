@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from tactile_lfd.demos.base import Observation
-from tactile_lfd.sim.pinch_grasp import Physics
+from tactile_lfd.sim.physics import Physics
 from tactile_lfd.sim.video import video_frame
 
 

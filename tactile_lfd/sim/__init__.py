@@ -6,14 +6,14 @@
 """
 
 from tactile_lfd.sim.objects import OBJECTS, UNSEEN_OBJECTS, ObjectSpec, resolve_object
-from tactile_lfd.sim.perturbations import DIRECTIONS, KNOCK_OFF, Push
-from tactile_lfd.sim.pinch_grasp import MODALITIES, Outcome, Physics, PinchGrasp
+from tactile_lfd.sim.perturbations import DIRECTIONS, Push
+from tactile_lfd.sim.physics import Physics
+from tactile_lfd.sim.pinch_grasp import MODALITIES, Outcome, PinchGrasp
 from tactile_lfd.sim.registry import ALL_TASKS, SUITE, load, make_env
 
 __all__ = [
     "ALL_TASKS",
     "DIRECTIONS",
-    "KNOCK_OFF",
     "MODALITIES",
     "OBJECTS",
     "SUITE",

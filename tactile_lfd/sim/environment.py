@@ -13,7 +13,8 @@ import mujoco
 import numpy as np
 from dm_control.rl import control
 
-from tactile_lfd.sim.pinch_grasp import Physics, PinchGrasp
+from tactile_lfd.sim.physics import Physics
+from tactile_lfd.sim.pinch_grasp import PinchGrasp
 
 
 class PinchGraspEnvironment(control.Environment):

@@ -28,7 +28,7 @@ import dm_env
 import numpy as np
 
 from tactile_lfd.sim.environment import PinchGraspEnvironment
-from tactile_lfd.sim.pinch_grasp import POSE_DIM, Physics, poses_to_vector
+from tactile_lfd.sim.physics import POSE_DIM, Physics, poses_to_vector
 from tactile_lfd.sim.rotations import quat_multiply, rotvec_to_quat
 
 

@@ -4,8 +4,8 @@ A :class:`Push` is a constant force on the object's centre of mass for ``duratio
 seconds, starting ``onset`` seconds after its reference: the first moment the object is
 held (``grasp``, the paper pushes the *grasped* object) or the start of the episode
 (``start``). Directions are in the world frame: ``left`` is -x (towards the left tip),
-``right`` +x, ``up`` +z, ``down`` -z. :data:`KNOCK_OFF` is the re-grasp trials' push: a short
-hard push down that breaks the pinch, so the object drops onto the desk between the tips.
+``right`` +x, ``up`` +z, ``down`` -z. The re-grasp trials' knock-off is not a force but a
+moving rod (:mod:`tactile_lfd.sim.knock_off`).
 """
 
 from __future__ import annotations
@@ -105,10 +105,6 @@ class RandomPushes:
             )
             for _ in range(self.count)
         )
-
-
-KNOCK_OFF = Push(direction="down", force=0.8, onset=1.0, duration=0.1)
-"""Drops a held vial out of the open-loop pinch onto the desk, 1 s after the grasp."""
 
 
 class PushSchedule:

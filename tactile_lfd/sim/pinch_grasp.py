@@ -28,25 +28,23 @@ from __future__ import annotations
 
 import collections
 import enum
-import functools
-from typing import Any
 
 import numpy as np
-from dm_control import mujoco
 from dm_control.suite import base
 from dm_env import specs
 
+from tactile_lfd.sim.knock_off import Stroke, plan_stroke
 from tactile_lfd.sim.objects import ObjectSpec
 from tactile_lfd.sim.perturbations import Push, PushSchedule, RandomPushes, as_pushes
-from tactile_lfd.sim.rotations import quat_to_rotvec, rotvec_to_quat
-from tactile_lfd.sim.scene import SIDES, prefix
+from tactile_lfd.sim.physics import POSE_DIM, Physics, poses_to_vector
+from tactile_lfd.sim.rotations import rotvec_to_quat
+from tactile_lfd.sim.scene import KNOCKER_RADIUS, SIDES, prefix
 from tactile_lfd.sim.schema import InitialPoseConfig, TaskConfig
 from tactile_lfd.sim.uncertainty import Rig, RigSample
 from tactile_lfd.tactile.schema import TactipConfig
 from tactile_lfd.tactile.sensor import TacTip
 from tactile_lfd.tactile.state import TaxelState
 
-POSE_DIM = 6
 ACTION_DIM = 2 * POSE_DIM
 
 MODALITIES: dict[str, tuple[str, ...]] = {
@@ -55,12 +53,6 @@ MODALITIES: dict[str, tuple[str, ...]] = {
     "privileged": ("object_pose", "taxel_depth_left", "taxel_depth_right"),
 }
 """Observation keys by modality, in the order of the observation spec."""
-
-
-def poses_to_vector(poses: np.ndarray) -> np.ndarray:
-    """Poses ``(..., 2, 7)`` (position + quaternion) in the action's layout ``(..., 12)``."""
-    rotvecs = quat_to_rotvec(poses[..., 3:])
-    return np.concatenate([poses[..., :3], rotvecs], axis=-1).reshape(*poses.shape[:-2], -1)
 
 
 def home_in_world(sample: RigSample, home_pose: np.ndarray) -> np.ndarray:
@@ -78,120 +70,6 @@ class Outcome(str, enum.Enum):
     OUT_OF_WORKSPACE = "out_of_workspace"
     TIMEOUT = "timeout"
     PHYSICS_DIVERGED = "physics_diverged"
-
-
-class Physics(mujoco.Physics):
-    """The scene's physics with named accessors (world frame, metres).
-
-    An end-effector's frame is its TacTip's sensor frame: origin at the dome's centre, +z
-    through the apex.
-
-    Poses are read from the kinematics of the last ``mj_step``/``mj_forward`` (``xpos``,
-    ``xquat``), consistent with the contacts and the tactile sensors of the same instant.
-    """
-
-    @functools.cached_property
-    def _ee_bodies(self) -> np.ndarray:
-        """Body ids of the left and right end-effectors, ``(2,)``."""
-        return np.array([self.model.name2id(f"{side}_ee", "body") for side in SIDES])
-
-    @functools.cached_property
-    def _mocap_ids(self) -> np.ndarray:
-        """Mocap indices of the left and right targets, ``(2,)``."""
-        bodies = [self.model.name2id(f"{side}_target", "body") for side in SIDES]
-        return self.model.body_mocapid[bodies]
-
-    @functools.cached_property
-    def _object_body(self) -> int:
-        return self.model.name2id("object", "body")
-
-    @functools.cached_property
-    def _raw(self) -> Any:
-        """The ``mujoco.MjData`` behind ``self.data``: its arrays are cheaper to reach."""
-        return self.data.ptr
-
-    def ee_poses(self) -> np.ndarray:
-        """Both end-effectors' (sensor frames') poses, ``(2, 7)`` position + quat (wxyz)."""
-        out = np.empty((2, 7))
-        self.read_ee_poses(out)
-        return out
-
-    def read_ee_poses(self, out: np.ndarray) -> None:
-        """Write :meth:`ee_poses` into ``out`` ``(2, 7)`` (the 1 kHz stream's fast path)."""
-        out[:, :3] = self._raw.xpos[self._ee_bodies]
-        out[:, 3:] = self._raw.xquat[self._ee_bodies]
-
-    def drive(self, positions: np.ndarray, quats: np.ndarray, push: np.ndarray) -> None:
-        """Set the targets and the push of one substep.
-
-        Args:
-            positions: ``(2, 3)`` left and right target positions.
-            quats: ``(2, 4)`` left and right target quaternions (wxyz).
-            push: ``(3,)`` force on the object's centre of mass, newtons.
-        """
-        raw = self._raw
-        raw.mocap_pos[self._mocap_ids] = positions
-        raw.mocap_quat[self._mocap_ids] = quats
-        raw.xfrc_applied[self._object_body, :3] = push
-
-    def ee_pose(self, side: str) -> np.ndarray:
-        """One end-effector's pose, ``(7,)`` position + quaternion (wxyz)."""
-        return self.ee_poses()[SIDES.index(side)]
-
-    def proprio(self) -> np.ndarray:
-        """Measured poses in the action's layout, ``(12,)``: ``[p_l, r_l, p_r, r_r]``."""
-        return poses_to_vector(self.ee_poses())
-
-    def place_end_effectors(self, pose: np.ndarray) -> None:
-        """Put both end-effectors and their targets at rest at ``pose`` ``(12,)``."""
-        pose = np.asarray(pose, dtype=float).reshape(2, POSE_DIM)
-        quats = rotvec_to_quat(pose[:, 3:])
-        self.drive(pose[:, :3], quats, np.zeros(3))
-        for i, side in enumerate(SIDES):
-            self.named.data.qpos[f"{side}_ee"] = np.concatenate([pose[i, :3], quats[i]])
-            self.named.data.qvel[f"{side}_ee"] = 0.0
-
-    def object_pose(self) -> np.ndarray:
-        """The object's pose, ``(7,)`` position + quaternion (wxyz)."""
-        body = self._object_body
-        return np.concatenate([self.data.xpos[body], self.data.xquat[body]])
-
-    def object_radius(self) -> float:
-        """The cylinder's radius."""
-        return float(self.named.model.geom_size["object"][0])
-
-    table: RigSample | None = None
-    """The episode's moved table (``task.uncertainty``), or ``None``: its top is z = 0."""
-
-    def object_lift(self) -> float:
-        """Height of the object's centre above its resting height on the table."""
-        if self.table is not None:
-            return self.table.lift(self.data.xpos[self._object_body], self.object_radius())
-        return float(self.data.xpos[self._object_body, 2]) - self.object_radius()
-
-    def set_object_pose(self, position: np.ndarray, quat: np.ndarray) -> None:
-        """Place the object at rest."""
-        self.named.data.qpos["object"] = np.concatenate([position, quat])
-        self.named.data.qvel["object"] = 0.0
-
-    def _object_contacts_with(self, body: int) -> int:
-        """Number of active contacts between the object and ``body``."""
-        bodies = self.model.geom_bodyid[self.data.contact.geom[: self.data.ncon]]
-        pair = np.sort(bodies, axis=1) == sorted((body, self._object_body))
-        return int(np.sum(np.all(pair, axis=1)))
-
-    def tip_contacts(self, side: str) -> int:
-        """Number of contacts between a tip's geoms and the object."""
-        return self._object_contacts_with(int(self._ee_bodies[SIDES.index(side)]))
-
-    def object_on_table(self) -> bool:
-        """Whether the object touches the table (a geom of the world body)."""
-        return self._object_contacts_with(0) > 0
-
-    def max_speed(self) -> float:
-        """The largest linear speed of any body, m/s (every joint of the scene is free)."""
-        velocities = self.data.qvel.reshape(-1, 6)[:, :3]
-        return float(np.max(np.linalg.norm(velocities, axis=1)))
 
 
 class PinchGrasp(base.Task):
@@ -246,7 +124,8 @@ class PinchGrasp(base.Task):
         self._held_since: float | None = None
         self._was_held = False
         self.rig = None
-        self._knocks: PushSchedule | None = None
+        self._stroke: Stroke | None = None
+        self._knocker_path: np.ndarray | None = None
 
     # --- episode ------------------------------------------------------------------------
 
@@ -273,11 +152,6 @@ class PinchGrasp(base.Task):
         physics.set_object_pose(*self._rig.place(self.rig, x, y, quat, physics.object_radius()))
         if self.rig.moves_arms:
             physics.place_end_effectors(home_in_world(self.rig, self.home_pose))
-        kept, knocks = self._rig.knock_offs(tuple(self.schedule.pushes), self.rig)
-        if knocks:
-            self.schedule = PushSchedule(kept + knocks)
-            self._knocks = PushSchedule(knocks)
-
 
     def _measured_now(self, physics: Physics) -> np.ndarray:
         """The measured poses ``(12,)`` now.
@@ -334,21 +208,35 @@ class PinchGrasp(base.Task):
         self._push_forces = np.stack(
             [self.schedule.force(start + i * timestep) for i in range(len(poses))]
         )
-        if self._knocks is not None:  # ramped knock-offs, which stop once the object is free
-            self._knocks.grasp_time = self.schedule.grasp_time
-            times = start + timestep * np.arange(len(poses))
-            self._knock_forces = self._rig.knock_off_forces(self._knocks, times)
-            self._push_forces += self._knock_forces - np.stack(
-                [self._knocks.force(t) for t in times]
-            )
+        self._plan_knock_off(physics, start + timestep * np.arange(len(poses)))
         self._previous_command, self._command = self._command, action.copy()
 
     def before_substep(self, physics: Physics, index: int) -> None:
         """Set substep ``index``'s targets and push force (planned in :meth:`before_step`)."""
-        push = self._push_forces[index]
-        if self._knocks is not None and self._knock_forces[index].any():
-            push = push - self._rig.knock_off_cut(physics, self._knock_forces[index])
-        physics.drive(self._target_positions[index], self._target_quats[index], push)
+        physics.drive(
+            self._target_positions[index], self._target_quats[index], self._push_forces[index]
+        )
+        if self._knocker_path is not None:
+            physics.drive_knocker(self._knocker_path[index], self._stroke.quat)
+
+    def _plan_knock_off(self, physics: Physics, times: np.ndarray) -> None:
+        """Start the knock-off once due, and plan the rod's path over this step's ``times``."""
+        knock_off, grasp_time = self.settings.knock_off, self.schedule.grasp_time
+        due = knock_off.enabled and grasp_time is not None
+        if self._stroke is None and due and times[0] >= grasp_time + knock_off.onset:
+            pose = physics.object_pose()
+            self._stroke = plan_stroke(
+                times[0], pose[:3], pose[3:], physics.object_lift(), physics.object_radius(),
+                KNOCKER_RADIUS, knock_off.speed, knock_off.clearance,
+            )
+        active = self._stroke is not None and times[0] < self._stroke.end + 0.1
+        self._knocker_path = self._stroke.positions(times) if active else None
+
+    def _pending(self, time: float) -> bool:
+        """Whether a push or the knock-off is under way or still to come."""
+        if self.settings.knock_off.enabled and (self._stroke is None or time < self._stroke.end):
+            return True
+        return self.schedule.pending(time)
 
     def after_substep(self, physics: Physics, index: int) -> None:
         """Record the measured poses of substep ``index``."""
@@ -401,7 +289,7 @@ class PinchGrasp(base.Task):
         self._was_held = self._was_held or held
         if held and self.schedule.grasp_time is None:
             self.schedule.grasp_time = time
-        if held and not self.schedule.pending(time):
+        if held and not self._pending(time):
             self._held_since = time if self._held_since is None else self._held_since
         else:
             self._held_since = None

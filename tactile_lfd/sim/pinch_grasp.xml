@@ -37,11 +37,15 @@
       <geom name="object" type="cylinder" size="$object_radius $object_half_length"
             quat="0.70710678 0.70710678 0 0" mass="$object_mass" rgba="$object_rgba"
             friction="$object_friction 0.005 0.0001" solref="$object_solref"
-            solimp="$object_solimp" condim="4"/>
+            solimp="$object_solimp" condim="6"/>
     </body>
 
     <body name="left_target" mocap="true" pos="$left_pos" quat="$left_quat"/>
     <body name="right_target" mocap="true" pos="$right_pos" quat="$right_quat"/>
+    <body name="knocker" mocap="true" pos="$knocker_park">
+      <geom name="knocker" type="capsule" size="$knocker_radius $knocker_half_length"
+            contype="0" conaffinity="0" rgba="0.8 0.35 0.25 1"/>
+    </body>
     <body name="left_ee" pos="$left_pos" quat="$left_quat" gravcomp="1">
       <freejoint name="left_ee"/>
       $left_geoms

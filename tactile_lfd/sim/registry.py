@@ -9,7 +9,7 @@ and ``robot`` (a ``RobotConfig`` or node). An override of ``None`` keeps the tas
 The tasks are the paper's validation trials (IV-C): ``pinch_grasp`` (the vial from a
 randomised initial pose; with ``object=...`` the unseen objects), ``pinch_grasp_disturbance``
 (random pushes on the grasped object from the four directions) and ``pinch_grasp_regrasp``
-(a knock-off push drops the object out of the grasp; success needs a new hold).
+(a knock-off rod pushes the object down out of the grasp; success needs a new hold).
 """
 
 from __future__ import annotations
@@ -25,10 +25,16 @@ from omegaconf import DictConfig, OmegaConf
 from tactile_lfd.sim import uncertainty
 from tactile_lfd.sim.environment import PinchGraspEnvironment
 from tactile_lfd.sim.objects import resolve_object
-from tactile_lfd.sim.perturbations import KNOCK_OFF
-from tactile_lfd.sim.pinch_grasp import Physics, PinchGrasp
+from tactile_lfd.sim.physics import Physics
+from tactile_lfd.sim.pinch_grasp import PinchGrasp
 from tactile_lfd.sim.scene import SceneSpec, scene_xml
-from tactile_lfd.sim.schema import InitialPoseConfig, RandomPushConfig, RobotConfig, TaskConfig
+from tactile_lfd.sim.schema import (
+    InitialPoseConfig,
+    KnockOffConfig,
+    RandomPushConfig,
+    RobotConfig,
+    TaskConfig,
+)
 from tactile_lfd.structured import to_dataclass
 from tactile_lfd.tactile.schema import TactipConfig
 
@@ -50,6 +56,7 @@ def _settings(name: str, overrides: Mapping[str, Any], defaults: Mapping[str, An
     return dataclasses.replace(
         settings,
         initial_pose=to_dataclass(settings.initial_pose, InitialPoseConfig),
+        knock_off=to_dataclass(settings.knock_off, KnockOffConfig),
         uncertainty=uncertainty.as_config(settings.uncertainty),
     )
 
@@ -111,8 +118,11 @@ def pinch_grasp_disturbance(random: int | np.random.RandomState | None = None, *
 
 @SUITE.add("regrasp")
 def pinch_grasp_regrasp(random: int | np.random.RandomState | None = None, **overrides: Any):
-    """As ``pinch_grasp``; a knock-off push 1 s after the grasp drops the object again."""
-    return build("pinch_grasp_regrasp", random, overrides, pushes=[KNOCK_OFF], time_limit=20.0)
+    """As ``pinch_grasp``; a knock-off 1 s after the grasp pushes the object out of the pinch."""
+    return build(
+        "pinch_grasp_regrasp", random, overrides, knock_off=KnockOffConfig(enabled=True),
+        time_limit=20.0,
+    )
 
 
 ALL_TASKS: tuple[str, ...] = tuple(SUITE)

@@ -18,7 +18,10 @@ object and a tip are explicit ``<pair>`` elements whose parameters follow physic
 The desk's contacts take the other geom's ``solref`` and ``solimp``, and the larger of the two
 frictions (MuJoCo's rule for geoms of equal priority): the skin on the desk is as the tactile
 config says, and a soft object rests on it with the time constant its ``stiffness`` gives its
-own mass (a sag of a few hundredths of a millimetre). They too are explicit ``<pair>``
+own mass (a sag of a few hundredths of a millimetre). The object's desk contact has rolling
+friction (``condim`` 6, the object's third friction value, 1e-4 m: a rolling resistance of
+about 1 % for the vial), so a dropped object rolls a few centimetres and stops, as a real
+one does, instead of rolling on for ever. They too are explicit ``<pair>``
 elements (the world's dynamic contacts with the tips and the object are excluded), which
 every supported MuJoCo version reads the same way; MuJoCo 4.0 took a vanishing ``solmix`` on
 the desk for this, which 4.1 no longer accepts.
@@ -34,6 +37,7 @@ from string import Template
 import mujoco
 import numpy as np
 
+from tactile_lfd.sim.knock_off import PARK
 from tactile_lfd.sim.objects import ObjectSpec
 from tactile_lfd.sim.rotations import rotvec_to_quat
 from tactile_lfd.sim.schema import RobotConfig
@@ -48,6 +52,9 @@ SOFT_SOLIMP = (0.8, 0.95, 0.008, 0.5, 2.0)
 MUJOCO_DEFAULT_SOLREF = "0.02 1"
 MUJOCO_DEFAULT_SOLIMP = "0.9 0.95 0.001 0.5 2"
 MUJOCO_DEFAULT_FRICTION = "1 0.005 0.0001"
+KNOCKER_RADIUS = 0.004
+"""The knock-off rod's radius (m, :mod:`tactile_lfd.sim.knock_off`); it is 5 cm long."""
+KNOCKER_FRICTION = 0.3
 
 
 def prefix(side: str) -> str:
@@ -165,8 +172,17 @@ def _desk_pairs(geoms_xml: str, table_friction: float) -> list[str]:
 def _object_geom(spec: ObjectSpec, solref: tuple[float, ...], solimp: tuple[float, ...]) -> str:
     """The object's contact attributes as a ``<geom>`` element, for :func:`_desk_pairs`."""
     return (
-        f'<geom name="object" friction="{spec.friction:.6g} 0.005 0.0001" condim="4" '
+        f'<geom name="object" friction="{spec.friction:.6g} 0.005 0.0001" condim="6" '
         f'solref="{_floats(solref)}" solimp="{_floats(solimp)}"/>'
+    )
+
+
+def _knocker_pair() -> str:
+    """The knock-off rod's only contact: with the object (rigid, a smooth hand)."""
+    friction = _floats([KNOCKER_FRICTION, KNOCKER_FRICTION, 0.005, 0.0001, 0.0001])
+    return (
+        f'<pair name="knocker_object" geom1="knocker" geom2="object" condim="3" '
+        f'friction="{friction}" solref="{_floats(RIGID_SOLREF)}" solimp="{_floats(RIGID_SOLIMP)}"/>'
     )
 
 
@@ -199,8 +215,12 @@ def scene_xml(spec: SceneSpec) -> str:
         "weld_solimp": _floats(spec.robot.weld_solimp),
         "tactile_assets": "\n".join(mjcf.tactip_asset(prefix(s), spec.tactile) for s in SIDES),
         "tactile_sensors": "\n".join(mjcf.tactip_sensor(prefix(s)) for s in SIDES),
+        "knocker_park": _floats(PARK),
+        "knocker_radius": f"{KNOCKER_RADIUS:.8g}",
+        "knocker_half_length": "0.025",
     }
     pairs = _desk_pairs(_object_geom(spec.obj, object_solref, object_solimp), spec.table_friction)
+    pairs.append(_knocker_pair())
     for i, side in enumerate(SIDES):
         geoms = mjcf.tactip_geoms(prefix(side), spec.tactile)
         tip_mass = _body_mass(geoms, mjcf.tactip_asset(prefix(side), spec.tactile))

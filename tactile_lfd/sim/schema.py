@@ -99,6 +99,26 @@ class RandomPushConfig:
 
 
 @dataclass
+class KnockOffConfig:
+    """The re-grasp trials' knock-off: a rod pushes the held object down out of the pinch.
+
+    See :mod:`tactile_lfd.sim.knock_off`.
+
+    Attributes:
+        enabled: Whether the task knocks the object off (``pinch_grasp_regrasp`` does; the
+            ``regrasp`` protocol turns it on with these settings).
+        onset: Seconds after the first hold.
+        speed: The rod's speed down and back up, m/s.
+        clearance: Gap (m) between the rod and the resting object's top where it turns.
+    """
+
+    enabled: bool = False
+    onset: float = 1.0
+    speed: float = 0.2
+    clearance: float = 0.002
+
+
+@dataclass
 class TaskConfig:
     """The bimanual pinch-grasp task (``name`` picks a task of ``tactile_lfd.sim.ALL_TASKS``).
 
@@ -112,6 +132,7 @@ class TaskConfig:
             :class:`PushConfig`.
         random_pushes: ``null``: the task's own (none for ``pinch_grasp``); or a
             :class:`RandomPushConfig`.
+        knock_off: The knock-off rod (:class:`KnockOffConfig`; off but in re-grasp trials).
         time_limit: Episode length, s.
         physics_rate_hz: MuJoCo's step rate.
         n_sub_steps: Physics steps per control step: one control step is one tactile frame
@@ -137,6 +158,7 @@ class TaskConfig:
     initial_pose: InitialPoseConfig = field(default_factory=InitialPoseConfig)
     pushes: list[PushConfig] | None = None
     random_pushes: RandomPushConfig | None = None
+    knock_off: KnockOffConfig = field(default_factory=KnockOffConfig)
     time_limit: float = 15.0
     physics_rate_hz: float = 960.0
     n_sub_steps: int = 16

@@ -18,9 +18,7 @@ nothing and gives the nominal task bit for bit):
 * the object's diameter, mass and friction and the table's friction, scaled about their
   nominal values: geom size, bounding sphere and box, body mass and inertia, and the
   contact pairs' frictions and time constants are recomputed by the scene's rules
-  (:mod:`tactile_lfd.sim.scene`);
-* a sideways component of every knock-off push (``down`` pushes of the task's schedule),
-  so a knocked-off object is thrown out of the pinch and lands centimetres away.
+  (:mod:`tactile_lfd.sim.scene`).
 
 No observation carries a drawn value: only the sensors (tactile frames, the measured poses
 in each arm's frame) reveal them. ``env.task.rig`` holds the episode's draw for analysis.
@@ -36,9 +34,7 @@ import mujoco
 import numpy as np
 
 from tactile_lfd.sim.objects import ObjectSpec
-from tactile_lfd.sim.perturbations import Push
 from tactile_lfd.sim.rotations import quat_multiply, rotvec_to_quat
-from tactile_lfd.sim.scene import SIDES
 from tactile_lfd.sim.uncertainty_schema import UncertaintyConfig
 
 LIMITS: dict[str, tuple[float, float]] = {
@@ -52,13 +48,10 @@ LIMITS: dict[str, tuple[float, float]] = {
     "object_mass": (0.0, 0.5),
     "object_friction": (0.0, 0.3),
     "table_friction": (0.0, 0.5),
-    "knock_off_duration": (0.01, 1.0),
 }
 """The valid range of every scalar key: beyond the upper bounds the expert (which finds the
 desk by touch from 12 mm above to 13 mm below its nominal height, and the object within
 its opening) or the physics (frictions, masses) cannot be relied on."""
-KNOCK_OFF_LIMIT = 10.0
-"""Largest knock-off force, newtons (beyond it the vial leaves the workspace)."""
 
 
 def _rotate(quats: np.ndarray, vectors: np.ndarray) -> np.ndarray:
@@ -93,16 +86,6 @@ def check(cfg: UncertaintyConfig) -> None:
             raise ValueError(
                 f"task.uncertainty.{key}={value:g} is out of range; valid: [{low:g}, {high:g}]"
             )
-    for key in ("knock_off_force", "knock_off_lateral"):
-        values = [float(v) for v in getattr(cfg, key)]
-        if len(values) != 2 or not 0.0 <= values[0] <= values[1] <= KNOCK_OFF_LIMIT:
-            raise ValueError(
-                f"task.uncertainty.{key}={values} is out of range; valid: [low, high] "
-                f"with 0 <= low <= high <= {KNOCK_OFF_LIMIT:g}"
-            )
-    if cfg.knock_off_lateral[1] > 0 and cfg.knock_off_force[1] == 0:
-        raise ValueError("task.uncertainty.knock_off_lateral needs a knock_off_force: "
-                         "valid: knock_off_force=[low, high] with high > 0")
 
 
 def as_config(value: Any) -> UncertaintyConfig:
@@ -117,8 +100,6 @@ def as_config(value: Any) -> UncertaintyConfig:
             raise ValueError(
                 f"task.uncertainty has no keys {sorted(unknown)}; keys: {sorted(known)}"
             )
-        for key in ("knock_off_force", "knock_off_lateral"):
-            fields[key] = list(fields.get(key, [0.0, 0.0]))
         value = UncertaintyConfig(**fields)
     check(value)
     return value
@@ -140,8 +121,6 @@ class RigSample:
         object_mass: Factor on its mass.
         object_friction: Factor on its friction.
         table_friction: Factor on the table's friction.
-        knock_off_force: The knock-off's downward force, N (0: the task's own knock-off).
-        knock_off_lateral: Signed sideways knock-off force, N (+x: right).
     """
 
     table_height: float = 0.0
@@ -155,8 +134,6 @@ class RigSample:
     object_mass: float = 1.0
     object_friction: float = 1.0
     table_friction: float = 1.0
-    knock_off_force: float = 0.0
-    knock_off_lateral: float = 0.0
 
     def __post_init__(self) -> None:
         if self.arm_quats is not None:  # row-vector forms: v @ M
@@ -230,7 +207,6 @@ class RigSample:
             "object": [round(v, 3) for v in
                        (self.object_diameter, self.object_mass, self.object_friction)],
             "table_friction": round(self.table_friction, 3),
-            "knock_off_n": [round(self.knock_off_force, 2), round(self.knock_off_lateral, 2)],
         }
         if self.arm_quats is not None:
             out["arm_offsets_mm"] = np.round(self.arm_offsets * 1e3, 2).tolist()
@@ -250,9 +226,7 @@ class Rig:
         self.cfg = as_config(cfg)
         self.object = obj
         c = self.cfg
-        settings = ("arm_base_distance", "knock_off_duration")  # not ranges
-        self.enabled = any(getattr(c, key) > 0 for key in LIMITS if key not in settings)
-        self.enabled = self.enabled or c.knock_off_force[1] > 0
+        self.enabled = any(getattr(c, key) > 0 for key in LIMITS if key != "arm_base_distance")
         self._nominal: dict[str, Any] | None = None
 
     def sample(self, random: np.random.RandomState) -> RigSample:
@@ -278,64 +252,7 @@ class Rig:
             spread = getattr(c, key)
             if spread > 0:
                 setattr(out, key, float(1.0 + random.uniform(-spread, spread)))
-        if c.knock_off_force[1] > 0:
-            out.knock_off_force = float(random.uniform(*c.knock_off_force))
-            low, high = c.knock_off_lateral
-            if high > 0:
-                sign = 1.0 if random.uniform() < 0.5 else -1.0
-                out.knock_off_lateral = sign * float(random.uniform(low, high))
         return out
-
-    def knock_offs(
-        self, pushes: tuple[Push, ...], sample: RigSample
-    ) -> tuple[tuple[Push, ...], tuple[Push, ...]]:
-        """The schedule without its knock-offs (``down`` pushes), and their replacements.
-
-        Returns:
-            The other pushes, and the new knock-offs (a ``down`` push and, if drawn, a
-            sideways one, each at the replaced push's onset and reference, lasting
-            ``knock_off_duration`` at most); ``(pushes, ())`` if none is drawn.
-        """
-        if sample.knock_off_force == 0.0 or not any(p.direction == "down" for p in pushes):
-            return pushes, ()
-        duration = self.cfg.knock_off_duration
-        side = "right" if sample.knock_off_lateral > 0 else "left"
-        knocks: list[Push] = []
-        for push in (p for p in pushes if p.direction == "down"):
-            knocks.append(
-                dataclasses.replace(push, force=sample.knock_off_force, duration=duration)
-            )
-            if sample.knock_off_lateral != 0.0:
-                knocks.append(dataclasses.replace(
-                    push, direction=side, duration=duration, force=abs(sample.knock_off_lateral)
-                ))
-        return tuple(p for p in pushes if p.direction != "down"), tuple(knocks)
-
-    def knock_off_forces(self, knocks: Any, times: np.ndarray) -> np.ndarray:
-        """The knock-offs' forces ``(n, 3)`` at ``times`` ``(n,)``: each ramps up from 0.
-
-        A hand presses harder until the object gives: a knock-off's force grows linearly to
-        its full value over its duration (``knock`` a
-        :class:`~tactile_lfd.sim.perturbations.PushSchedule`, grasp time set).
-        """
-        out = np.zeros((len(times), 3))
-        if knocks.grasp_time is None:
-            return out
-        for push in knocks.pushes:
-            start = knocks.grasp_time + push.onset
-            ramp = (times - start) / push.duration
-            active = (ramp >= 0.0) & (ramp < 1.0)
-            out += np.where(active, ramp, 0.0)[:, None] * push.vector
-        return out
-
-    @staticmethod
-    def knock_off_cut(physics: Any, force: np.ndarray) -> np.ndarray:
-        """The part of a knock-off ``force`` ``(3,)`` not applied now.
-
-        All of it once the object is out of the pinch (a tip lost), else none.
-        """
-        pinched = all(physics.tip_contacts(side) > 0 for side in SIDES)
-        return np.zeros(3) if pinched else force
 
     # --- the model ----------------------------------------------------------------------
 

@@ -4,18 +4,17 @@ Values live in ``conf/task/uncertainty/{rig,none}.yaml`` (``task/uncertainty=non
 command line gives the task without them); the sources of the ``rig`` ranges are in
 ``docs/TASK.md``. Every range is a half-width about the nominal value (a draw is uniform
 in ``[-a, a]``), except ``table_tilt_deg`` (the tilt is uniform in ``[0, a]`` about an
-axis of uniformly drawn direction) and ``knock_off_force``/``knock_off_lateral``
-(``[low, high]`` newtons).
+axis of uniformly drawn direction).
 Relative ranges (``object_*``, ``table_friction``) are fractions of the nominal value.
 A draw happens once per episode, from the task's random state, and is visible to no agent
 except through the sensors (:mod:`tactile_lfd.sim.uncertainty`).
 
-Units: metres, degrees where a name says ``_deg``, newtons.
+Units: metres, degrees where a name says ``_deg``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 
 @dataclass
@@ -37,14 +36,6 @@ class UncertaintyConfig:
         object_mass: Relative half-range of the object's mass.
         object_friction: Relative half-range of the object's friction coefficient.
         table_friction: Relative half-range of the table's friction coefficient.
-        knock_off_force: ``[low, high]`` of the knock-off's largest downward force: it
-            replaces every knock-off (a ``down`` push of the task's ``pushes``, the
-            re-grasp trial's) and, like a hand, presses harder and harder (a linear ramp
-            to this force over ``knock_off_duration``) until the object leaves the pinch
-            (a tip lost), then stops. ``[0, 0]``: the task's own knock-off.
-        knock_off_lateral: ``[low, high]`` of a sideways force (+-x, random sign) during
-            that knock-off, so the object is thrown out of the pinch and lands away.
-        knock_off_duration: The knock-off's ramp time (its longest duration).
     """
 
     name: str = "none"
@@ -58,6 +49,3 @@ class UncertaintyConfig:
     object_mass: float = 0.0
     object_friction: float = 0.0
     table_friction: float = 0.0
-    knock_off_force: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    knock_off_lateral: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    knock_off_duration: float = 0.15

@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import cv2
 import numpy as np
 
-from tactile_lfd.sim.pinch_grasp import Physics
+from tactile_lfd.sim.physics import Physics
 
 SCENE_CAMERA = "scene"
 NO_GL_HINT = (

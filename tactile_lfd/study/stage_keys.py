@@ -11,6 +11,8 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from tactile_lfd.versions import SIMULATION_REVISION
+
 RUNTIME_ONLY = {
     "train": ("resume", "num_workers", "latent_cache_dir"),
     "eval": ("workers", "start_method", "torch_threads", "progress"),
@@ -58,8 +60,13 @@ def bc_payload(cfg: DictConfig, cae_key: str, demos_key: str) -> dict[str, Any]:
 
 
 def simulation(cfg: DictConfig) -> dict[str, Any]:
-    """What a closed-loop rollout depends on besides its agent: task, sensor, robot, preprocess."""
-    return {name: section(cfg, name) for name in ("task", "tactile", "robot", "preprocess")}
+    """What a closed-loop rollout depends on besides its agent.
+
+    The task, sensor, robot and preprocessing sections, and the simulation's revision
+    (:data:`~tactile_lfd.versions.SIMULATION_REVISION`).
+    """
+    payload = {name: section(cfg, name) for name in ("task", "tactile", "robot", "preprocess")}
+    return {**payload, "simulation_revision": SIMULATION_REVISION}
 
 
 def replay_payload(cfg: DictConfig, collect_key: str, demos: dict[str, str]) -> dict[str, Any]:

@@ -14,5 +14,3 @@ object_diameter: 0.03      # relative: the vial's (and every object's) diameter
 object_mass: 0.2           # relative
 object_friction: 0.1       # relative
 table_friction: 0.2        # relative
-# knock_off_force / _lateral stay off: the task's own knock-off (docs/TASK.md: the pinch
-# outlasts any ramped push)
