@@ -64,3 +64,32 @@ def write_tiny_video() -> Callable[[Path], Path]:
         return path
 
     return _write
+
+
+class RunsCode:
+    """Unpickles by running ``touch <marker>``: what a malicious checkpoint would do."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self) -> tuple:
+        import shlex
+
+        return os.system, (f"touch {shlex.quote(str(self.marker))}",)
+
+
+@pytest.fixture
+def write_code_running_checkpoint() -> Callable[..., Path]:
+    """Write a checkpoint that creates a marker file when unpickled with code allowed.
+
+    Returns ``(path, marker, contents=None) -> path``: ``contents`` (say a real
+    checkpoint's ``state_dict`` and ``stage``) plus an entry whose unpickling runs code.
+    """
+    import torch
+
+    def _write(path: Path, marker: Path, contents: dict | None = None) -> Path:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        torch.save({**(contents or {}), "extra": RunsCode(marker)}, path)
+        return path
+
+    return _write

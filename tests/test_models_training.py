@@ -7,6 +7,7 @@ import pytest
 import torch
 from hydra.utils import instantiate
 
+from tactile_lfd.models.checkpoints import load_checkpoint
 from tactile_lfd.models.factory import build_bc_net, load_encoder
 from tactile_lfd.models.figures import image_grid, log_image
 from tactile_lfd.models.losses import bc_loss
@@ -131,7 +132,7 @@ def test_cae_overfits_one_batch(tiny_cfg, episodes):
 
 
 def last_weights(run_dir):
-    return torch.load(run_dir / "bc" / "checkpoints" / "last.ckpt", weights_only=False)
+    return load_checkpoint(run_dir / "bc" / "checkpoints" / "last.ckpt")
 
 
 def test_resume_continues_the_same_run(tiny_cfg, episodes, tmp_path):

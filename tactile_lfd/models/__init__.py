@@ -9,6 +9,8 @@ the config schema can be loaded without torch):
   ``build_bc_net(cfg, latent_shape)``, ``load_encoder(cfg, ckpt)``,
   ``load_policy(cfg, encoder, ckpt)``, ``build_policy(cfg, weights)``, the picklable
   ``PolicyWeights``.
+- :mod:`tactile_lfd.models.checkpoints`: ``load_checkpoint(path)``, the one way a checkpoint
+  is read (never running code from it; ``CheckpointError`` names a refused or damaged file).
 - :mod:`tactile_lfd.models.latents`: ``encode_episodes(encoder, episodes)``,
   ``cached_latents(encoder, episodes, cache_dir)``.
 - :mod:`tactile_lfd.models.policy`: ``Policy.act(tactile_left, tactile_right, ssim, proprio)``.

@@ -25,6 +25,7 @@ from omegaconf import DictConfig
 
 from tactile_lfd.models.bc_net import BCNet
 from tactile_lfd.models.cae import ConvAutoencoder
+from tactile_lfd.models.checkpoints import load_checkpoint
 from tactile_lfd.models.modules import BCModule, CAEModule, StageModule
 from tactile_lfd.models.policy import Policy
 
@@ -42,19 +43,27 @@ def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
 
 
 def _load_weights(module: StageModule, checkpoint: str | Path) -> None:
-    state = torch.load(checkpoint, map_location="cpu", weights_only=False)["state_dict"]
-    module.load_state_dict(state)
+    module.load_state_dict(load_checkpoint(checkpoint)["state_dict"])
 
 
 def load_encoder(cfg: DictConfig, checkpoint: str | Path) -> ConvAutoencoder:
-    """The encoder of ``cfg.encoder.net`` with the weights of a ``train_cae`` checkpoint."""
+    """The encoder of ``cfg.encoder.net`` with the weights of a ``train_cae`` checkpoint.
+
+    Raises:
+        CheckpointError: If the checkpoint would run code or is damaged
+            (:func:`~tactile_lfd.models.checkpoints.load_checkpoint`).
+    """
     module = CAEModule(instantiate(cfg.encoder.net), instantiate(cfg.encoder.optimizer))
     _load_weights(module, checkpoint)
     return module.net.eval()
 
 
 def load_policy(cfg: DictConfig, encoder: ConvAutoencoder, checkpoint: str | Path) -> Policy:
-    """The :class:`Policy` of ``cfg`` with the weights (and normalisers) of a BC checkpoint."""
+    """The :class:`Policy` of ``cfg`` with the weights (and normalisers) of a BC checkpoint.
+
+    Raises:
+        CheckpointError: As :func:`load_encoder`.
+    """
     module = BCModule(
         build_bc_net(cfg, encoder.latent_shape),
         instantiate(cfg.policy.optimizer),
@@ -111,11 +120,12 @@ def build_policy(cfg: DictConfig, weights: PolicyWeights) -> Policy:
     Raises:
         RuntimeError: If the weights do not fit the configured networks (torch's message
             names the keys).
+        CheckpointError: If a file of ``weights`` would run code or is damaged.
     """
     if isinstance(weights, StageCheckpoints):
         return load_policy(cfg, load_encoder(cfg, weights.encoder), weights.bc).eval()
     if isinstance(weights, str | Path):
-        weights = torch.load(weights, map_location="cpu", weights_only=True)
+        weights = load_checkpoint(weights)
     policy = fresh_policy(cfg)
     policy.load_state_dict(weights)
     return policy.eval()

@@ -13,7 +13,6 @@ from pathlib import Path
 from typing import Any
 
 import pytorch_lightning as pl
-import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 from pytorch_lightning.callbacks import Callback, ModelCheckpoint
@@ -21,6 +20,7 @@ from pytorch_lightning.loggers import Logger
 
 from tactile_lfd.data.processed import ProcessedEpisode
 from tactile_lfd.models.cae import ConvAutoencoder
+from tactile_lfd.models.checkpoints import load_checkpoint
 from tactile_lfd.models.datamodules import DemoDataModule, TactileFramesDataModule, select_kinds
 from tactile_lfd.models.factory import build_bc_net
 from tactile_lfd.models.figures import ReconstructionFigures
@@ -98,8 +98,13 @@ def build_trainer(
 
 
 def checkpoint_stage(path: str | Path) -> str | None:
-    """The stage that wrote the checkpoint at ``path`` (``None`` if it is not marked)."""
-    return torch.load(path, map_location="cpu", weights_only=False).get("stage")
+    """The stage that wrote the checkpoint at ``path`` (``None`` if it is not marked).
+
+    Raises:
+        CheckpointError: If the checkpoint would run code or is damaged
+            (:func:`~tactile_lfd.models.checkpoints.load_checkpoint`).
+    """
+    return load_checkpoint(path).get("stage")
 
 
 def resume_checkpoint(resume: Any, stage: str, stage_dir: Path) -> str | None:
@@ -107,8 +112,8 @@ def resume_checkpoint(resume: Any, stage: str, stage_dir: Path) -> str | None:
 
     Args:
         resume: ``false``/``null``; ``true`` (``stage_dir``'s last checkpoint); a run
-            directory (its ``<stage>/checkpoints/last.ckpt``); or a ``.ckpt`` file, used
-            only by the stage that wrote it.
+            directory (its ``<stage>/checkpoints/last.ckpt``); or a ``.ckpt`` file. Only
+            a checkpoint the stage ``stage`` wrote is used.
         stage: ``cae`` or ``bc``.
         stage_dir: The stage's folder in this run.
 
@@ -117,6 +122,8 @@ def resume_checkpoint(resume: Any, stage: str, stage_dir: Path) -> str | None:
 
     Raises:
         FileNotFoundError: If a ``.ckpt`` file is named and missing.
+        CheckpointError: If the checkpoint would run code or is damaged (read here, before
+            Lightning loads it, so that the error names it).
     """
     if resume in (None, False):
         return None
@@ -124,12 +131,12 @@ def resume_checkpoint(resume: Any, stage: str, stage_dir: Path) -> str | None:
     if path.suffix == ".ckpt":
         if not path.is_file():
             raise FileNotFoundError(f"train.resume={resume}: no such checkpoint")
-        return str(path) if checkpoint_stage(path) == stage else None
-    last = (stage_dir if resume is True else path / stage) / "checkpoints" / LAST
-    if not last.is_file():
-        log.info("train.resume: no %s, stage %s starts afresh", last, stage)
-        return None
-    return str(last)
+    else:
+        path = (stage_dir if resume is True else path / stage) / "checkpoints" / LAST
+        if not path.is_file():
+            log.info("train.resume: no %s, stage %s starts afresh", path, stage)
+            return None
+    return str(path) if checkpoint_stage(path) == stage else None
 
 
 def _fit_and_evaluate(
@@ -142,6 +149,9 @@ def _fit_and_evaluate(
 ) -> tuple[pl.Trainer, str, dict[str, float], dict[str, float]]:
     """Fit (resuming as ``train.resume`` says), then evaluate the best weights.
 
+    Lightning loads every checkpoint here with ``weights_only=True``
+    (:mod:`tactile_lfd.models.checkpoints`).
+
     Returns:
         The trainer, the best (else last) checkpoint path (``""`` if none was written), the
         validation metrics and the test metrics (empty without a test split).
@@ -151,12 +161,15 @@ def _fit_and_evaluate(
         module,
         datamodule=datamodule,
         ckpt_path=resume_checkpoint(cfg.train.resume, module.stage, stage_dir),
+        weights_only=True,
     )
     best = checkpoint.best_model_path or _last_written(stage_dir)
-    [val] = trainer.validate(module, datamodule=datamodule, ckpt_path=best or None, verbose=False)
+    evaluation = {"datamodule": datamodule, "ckpt_path": best or None, "verbose": False,
+                  "weights_only": True}
+    [val] = trainer.validate(module, **evaluation)
     test = {}
     if len(datamodule.datasets["test"]):
-        [test] = trainer.test(module, datamodule=datamodule, ckpt_path=best or None, verbose=False)
+        [test] = trainer.test(module, **evaluation)
     close_loggers(trainer.loggers)
     return trainer, best, val, test
 
