@@ -23,6 +23,13 @@ complete only once its ``artifact.json`` exists (written atomically, last); a fo
 it is an interrupted computation, which the next job continues in place (Lightning's
 ``last.ckpt`` resumes training there).
 
+Files the results name (a training stage's ``checkpoint``) are recorded relative to the
+artifact's folder, with their SHA-256, so a copied or moved cache reads its own files.
+Reusing an artifact verifies them (:func:`read_artifact`): a record that cannot be read, a
+file that is missing, outside the folder, changed since it was recorded or that does not
+load marks the artifact damaged; it is logged, moved aside to
+``<key>.damaged-<time>`` (never deleted) and computed again as if it were missing.
+
 Each job still gets the artifact's files in its own run directory, as hard links (no copy,
 the cache's files are never modified), so the report of a run shows its figures and curves.
 """
@@ -34,20 +41,29 @@ import json
 import logging
 import os
 import shutil
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
 from filelock import FileLock
 
 from tactile_lfd.data.atomic import write_json_atomic
+from tactile_lfd.data.dataset import file_sha256
 
 log = logging.getLogger(__name__)
 
 MARKER = "artifact.json"
-"""The file whose presence marks a complete artifact: its results and key payload."""
+"""The file whose presence marks a complete artifact: its results, key payload and files."""
+
+FileCheck = Callable[[Path], object]
+"""Loads a file an artifact's results name, raising if it cannot (a checkpoint's loader)."""
+
+
+class DamagedArtifactError(Exception):
+    """A complete artifact whose record or files are not as they were written."""
 
 
 def config_key(payload: Any) -> str:
@@ -119,8 +135,12 @@ def cached_artifact(
     stage: str,
     payload: dict[str, Any],
     compute: Callable[[Path], dict[str, Any]],
+    files: Mapping[str, FileCheck] | None = None,
 ) -> Artifact:
     """The artifact of ``stage`` for ``payload``: reused if complete, else computed.
+
+    A complete artifact found damaged (:func:`read_artifact`) is logged, moved aside
+    (:func:`set_aside`) and computed again.
 
     Args:
         cache_dir: The cache's root.
@@ -128,6 +148,8 @@ def cached_artifact(
         payload: Everything the result depends on (config sections, upstream keys).
         compute: ``(folder) -> results``: computes the artifact into ``folder`` (which may
             hold an interrupted try's files to resume from).
+        files: The results' entries that name a file inside the folder (``""`` or missing:
+            none), each with the function that loads it, run when the artifact is reused.
 
     Returns:
         The artifact.
@@ -136,16 +158,86 @@ def cached_artifact(
     root = Path(cache_dir) / stage
     root.mkdir(parents=True, exist_ok=True)
     path = root / key
+    files = files or {}
     with locked(path):
-        marker = path / MARKER
-        if marker.is_file():
-            log.info("stage %s: reusing %s", stage, path)
-            return Artifact(path, key, json.loads(marker.read_text())["results"], True)
+        if (path / MARKER).exists():
+            try:
+                results = read_artifact(path, files)
+            except DamagedArtifactError as error:
+                log.warning("stage %s: damaged artifact %s (%s); moved to %s, computing it "
+                            "again", stage, path, error, set_aside(path))
+            else:
+                log.info("stage %s: reusing %s", stage, path)
+                return Artifact(path, key, results, True)
         path.mkdir(exist_ok=True)
         results = compute(path)
-        write_json_atomic(marker, {"stage": stage, "key": key, "payload": payload,
-                                   "results": results})
+        write_json_atomic(path / MARKER, {"stage": stage, "key": key, "payload": payload,
+                                          **_record(path, results, files)})
     return Artifact(path, key, results, False)
+
+
+def _record(
+    folder: Path, results: dict[str, Any], files: Mapping[str, FileCheck]
+) -> dict[str, Any]:
+    """``results`` with the ``files`` they name relative to ``folder``, and their hashes."""
+    stored, hashes = dict(results), {}
+    for name in files:
+        if results.get(name):
+            relative = Path(results[name]).resolve().relative_to(folder.resolve()).as_posix()
+            stored[name] = relative
+            hashes[relative] = file_sha256(folder / relative)
+    return {"results": stored, "files": hashes}
+
+
+def read_artifact(folder: Path, files: Mapping[str, FileCheck]) -> dict[str, Any]:
+    """The results of the complete artifact in ``folder``, the files they name verified.
+
+    Args:
+        folder: The artifact's folder (holding ``artifact.json``).
+        files: As :func:`cached_artifact`'s.
+
+    Returns:
+        The recorded results, each of ``files`` as the path of its file in ``folder``.
+
+    Raises:
+        DamagedArtifactError: If ``artifact.json`` cannot be read, or a file is missing,
+            lies outside ``folder``, has another SHA-256 than recorded or does not load;
+            the message names the file.
+    """
+    marker = folder / MARKER
+    try:
+        record = json.loads(marker.read_text())
+        results, hashes = dict(record["results"]), record.get("files", {})
+    except (OSError, ValueError, LookupError, TypeError, AttributeError) as error:
+        raise DamagedArtifactError(f"{marker} cannot be read: {error}") from error
+    for name, check in files.items():
+        if results.get(name):
+            results[name] = str(_verified(folder, results[name], hashes.get(results[name]), check))
+    return results
+
+
+def _verified(folder: Path, relative: str, sha256: str | None, check: FileCheck) -> Path:
+    """The file ``folder/relative`` after checking it is the one recorded and loads."""
+    path = folder / relative
+    if not path.resolve().is_relative_to(folder.resolve()):
+        raise DamagedArtifactError(f"{path} lies outside the artifact {folder}")
+    if not path.is_file():
+        raise DamagedArtifactError(f"{path} is missing")
+    actual = file_sha256(path)
+    if actual != sha256:
+        raise DamagedArtifactError(f"{path} has SHA-256 {actual}, recorded {sha256}")
+    try:
+        check(path)
+    except Exception as error:  # the loader's own error, whatever its type
+        raise DamagedArtifactError(f"{path} does not load: {error}") from error
+    return path
+
+
+def set_aside(folder: Path) -> Path:
+    """Rename ``folder`` to ``<name>.damaged-<time>`` beside it (kept, never deleted)."""
+    target = folder.with_name(f"{folder.name}.damaged-{datetime.now():%Y%m%dT%H%M%S%f}")
+    folder.rename(target)
+    return target
 
 
 def link_into(artifact: Artifact, run_dir: str | Path) -> None:

@@ -37,6 +37,10 @@ log = logging.getLogger(__name__)
 StageFn = Callable[[DictConfig, Path, dict[str, Any]], dict[str, Any]]
 """A stage: ``(cfg, run_dir, results so far) -> its results`` (may hold ``cached``)."""
 
+FileChecks = dict[str, Callable[[Path], Any]]
+"""Results' entries naming files of an artifact, with their loaders
+(:func:`~tactile_lfd.data.artifacts.cached_artifact`'s ``files``)."""
+
 
 @dataclass(frozen=True)
 class Stage:
@@ -113,14 +117,22 @@ def _load(path: Path) -> list[Any]:
 
 def _cached(
     cfg: DictConfig, run_dir: Path, stage: str, payload: dict[str, Any],
-    compute: Callable[[Path], dict[str, Any]],
+    compute: Callable[[Path], dict[str, Any]], files: FileChecks | None = None,
 ) -> dict[str, Any]:
     """``compute`` through the artifact cache; its files linked into ``run_dir``."""
     from tactile_lfd.data.artifacts import cached_artifact, link_into
 
-    artifact = cached_artifact(Path(cfg.data.cache_dir) / "stages", stage, payload, compute)
+    artifact = cached_artifact(Path(cfg.data.cache_dir) / "stages", stage, payload, compute,
+                               files)
     link_into(artifact, run_dir)
     return {**artifact.results, "key": artifact.key, "cached": artifact.cached}
+
+
+def _checkpoint_file() -> FileChecks:
+    """A training stage's file: its ``checkpoint``, verified by loading it safely."""
+    from tactile_lfd.models.checkpoints import load_checkpoint
+
+    return {"checkpoint": load_checkpoint}
 
 
 def _resuming(cfg: DictConfig) -> DictConfig:
@@ -146,7 +158,7 @@ def _train_cae_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) ->
         return train_cae(_resuming(cfg), episodes, folder)
 
     payload = stage_keys.cae_payload(cfg, {kind: path.stem for kind, path in paths.items()})
-    return _cached(cfg, run_dir, "train_cae", payload, compute)
+    return _cached(cfg, run_dir, "train_cae", payload, compute, _checkpoint_file())
 
 
 def _bc_demos(cfg: DictConfig, episodes: list[Any]) -> tuple[list[Any], list[Any]]:
@@ -183,7 +195,7 @@ def _train_bc_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
         return {**out, "demos": [e.name for e in demos], "heldout": [e.name for e in heldout]}
 
     payload = stage_keys.bc_payload(cfg, cae.get("key", cae["checkpoint"]), demos_path.stem)
-    return _cached(cfg, run_dir, "train_bc", payload, compute)
+    return _cached(cfg, run_dir, "train_bc", payload, compute, _checkpoint_file())
 
 
 def _evaluate_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
