@@ -1,8 +1,9 @@
 """What each cached stage's artifact depends on: the payloads hashed into its key.
 
 A payload holds the resolved config sections the stage reads and the keys of the artifacts
-it consumes, and nothing else (no logger, worker counts or progress bars), so that jobs
-differing only elsewhere share the artifact (:mod:`tactile_lfd.data.artifacts`).
+it consumes, and nothing else (no logger, worker counts, progress bars, model summaries or
+logging intervals), so that jobs differing only elsewhere share the artifact
+(:mod:`tactile_lfd.data.artifacts`).
 """
 
 from __future__ import annotations
@@ -13,9 +14,14 @@ from omegaconf import DictConfig, OmegaConf
 
 RUNTIME_ONLY = {
     "train": ("resume", "num_workers", "latent_cache_dir"),
+    "trainer": ("enable_progress_bar", "enable_model_summary", "log_every_n_steps"),
     "eval": ("workers", "start_method", "torch_threads", "progress"),
 }
-"""Keys of a section that change how a stage runs, not what it computes."""
+"""Keys of a section that change how a stage runs or what it displays, not what it computes
+(``trainer.log_every_n_steps`` only thins the logged training curve)."""
+
+DISPLAY_CALLBACKS = ("RichProgressBar", "TQDMProgressBar", "ModelSummary", "RichModelSummary")
+"""Lightning callbacks (by class name) of ``trainer.callbacks`` that only display."""
 
 
 def section(cfg: DictConfig, name: str) -> Any:
@@ -27,8 +33,16 @@ def section(cfg: DictConfig, name: str) -> Any:
 
 
 def training(cfg: DictConfig) -> dict[str, Any]:
-    """What both training stages depend on besides their own group: trainer and train."""
-    return {"trainer": section(cfg, "trainer"), "train": section(cfg, "train")}
+    """What both training stages depend on besides their own group: trainer and train.
+
+    The trainer's :data:`DISPLAY_CALLBACKS` are left out, as its :data:`RUNTIME_ONLY` keys.
+    """
+    trainer = section(cfg, "trainer")
+    trainer["callbacks"] = [
+        callback for callback in trainer["callbacks"]
+        if str(callback.get("_target_")).rsplit(".", 1)[-1] not in DISPLAY_CALLBACKS
+    ]
+    return {"trainer": trainer, "train": section(cfg, "train")}
 
 
 def cae_payload(cfg: DictConfig, datasets: dict[str, str]) -> dict[str, Any]:

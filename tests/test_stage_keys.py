@@ -1,0 +1,48 @@
+"""The training stages' cache keys: display settings leave them, real settings change them."""
+
+import pytest
+
+from tactile_lfd.data.artifacts import config_key
+from tactile_lfd.study.stage_keys import bc_payload, cae_payload
+
+DATASETS = {"cae_trial": "trials-key", "demo": "demos-key"}
+DISPLAY = (
+    "trainer.enable_progress_bar=false",
+    "trainer.enable_model_summary=false",
+    "trainer.log_every_n_steps=1",
+    "trainer.callbacks=[]",  # trainer=cpu's RichProgressBar
+    "trainer.callbacks=[{_target_:pytorch_lightning.callbacks.TQDMProgressBar}]",
+)
+
+
+def keys(cfg) -> tuple[str, str]:
+    """The ``train_cae`` and ``train_bc`` keys of ``cfg``."""
+    return (config_key(cae_payload(cfg, DATASETS)),
+            config_key(bc_payload(cfg, "cae-key", "demos-key")))
+
+
+@pytest.fixture(scope="module")
+def default_keys(compose_cfg):
+    return keys(compose_cfg("trainer=cpu"))
+
+
+@pytest.mark.parametrize("override", [*DISPLAY, pytest.param(" ".join(DISPLAY[:4]), id="all")])
+def test_display_settings_keep_the_training_keys(compose_cfg, default_keys, override):
+    assert keys(compose_cfg("trainer=cpu", *override.split())) == default_keys
+
+
+@pytest.mark.parametrize("override", [
+    "encoder.max_epochs=7",
+    "encoder.optimizer.lr=0.01",
+    "trainer.precision=bf16-mixed",
+    "trainer.num_sanity_val_steps=0",
+    "trainer.callbacks=[{_target_:pytorch_lightning.callbacks.EarlyStopping,monitor:loss}]",
+])
+def test_settings_of_the_cae_change_its_key(compose_cfg, default_keys, override):
+    cae, _ = keys(compose_cfg("trainer=cpu", override))
+    assert cae != default_keys[0]
+
+
+def test_settings_of_bc_change_its_key(compose_cfg, default_keys):
+    cae, bc = keys(compose_cfg("trainer=cpu", "policy.max_epochs=3"))
+    assert cae == default_keys[0] and bc != default_keys[1]
