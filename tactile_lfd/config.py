@@ -6,9 +6,10 @@ API (``TactipConfig()``, ``tactile_lfd.sim.load(name)``) and ``python run.py`` r
 values. Because ``conf/config.yaml`` starts its defaults list with ``config_schema``, every
 group option is merged into a typed, struct-mode node: a misspelt key, a value of the wrong
 type or a value outside an enum fails when the config is composed, naming the key (and the
-valid values). ``stage`` and ``policy.monitor`` take values OmegaConf cannot type (a name or
-a list of names; ``val/...`` keys), so :func:`validate` checks them: :func:`compose` calls it,
-and so does ``run.py`` before a job starts.
+valid values). What a type cannot say (``stage`` and ``policy.monitor`` names, bounds of
+numbers, sizes the CAE can take, Lightning's precision, the evaluation's objects) is checked
+by :func:`validate`, all at once and in well under a second: :func:`compose` calls it, and
+so does ``run.py`` before the first stage.
 
 :func:`compose` is the one way code outside ``run.py`` composes the config (tests, tools,
 benchmarks, docs); :func:`~tactile_lfd.structured.to_dataclass` turns a node into its schema.
@@ -24,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import DictConfig, ListConfig
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from tactile_lfd.data.schema import (
     DataConfig,
@@ -89,17 +90,116 @@ def stage_names(selection: Any) -> list[StageName] | None:
     return [StageName(str(n)) for n in names]
 
 
+POSITIVE = (
+    "task.time_limit", "task.physics_rate_hz", "task.n_sub_steps", "task.lift_height",
+    "task.hold_duration", "task.knock_off.speed", "task.divergence_speed", "data.num_demos",
+    "collect.demo_attempts", "collect.cae_trial_time", "collect.workers",
+    "preprocess.image_size", "preprocess.chunk_frames", "encoder.net.latent_size",
+    "encoder.batch_size", "encoder.max_epochs", "encoder.optimizer.lr", "policy.chunk",
+    "policy.step_fraction", "policy.batch_size", "policy.max_epochs", "policy.encode_batch_size",
+    "policy.optimizer.lr", "policy.head.bottleneck_size", "trainer.devices",
+    "trainer.num_nodes", "trainer.accumulate_grad_batches", "trainer.log_every_n_steps",
+    "trainer.check_val_every_n_epoch", "eval.episodes", "eval.workers", "eval.torch_threads",
+    "eval.pushes.duration", "eval.video.width", "eval.video.height", "eval.video.stride",
+)
+"""Keys whose value must be above 0 (``null``, where allowed, is not checked)."""
+NON_NEGATIVE = (
+    "seed", "data.seed", "data.num_cae_trials", "data.num_heldout_demos", "encoder.seed",
+    "eval.seed", "task.initial_pose.position_range", "task.initial_pose.yaw_range_deg",
+    "eval.initial_pose.position_range", "eval.initial_pose.yaw_range_deg",
+    "task.knock_off.onset", "task.knock_off.clearance", "task.table_friction", "task.impratio",
+    "preprocess.command_lead", "encoder.optimizer.weight_decay",
+    "policy.optimizer.weight_decay", "policy.ensemble_decay", "policy.lambda_rel",
+    "trainer.num_sanity_val_steps", "train.num_workers", "eval.pushes.count",
+    "eval.video.per_protocol",
+)
+"""Keys whose value must be 0 or above."""
+FRACTIONS = ("encoder.split", "policy.split")
+"""Splits whose ``val_fraction`` and ``test_fraction`` lie in [0, 1) and sum below 1."""
+ODD = ("preprocess.image_median_kernel", "preprocess.command_median_kernel",
+       "preprocess.ssim_window")
+"""Filter sides: odd integers, 1 or above."""
+UPPER = {"task.physics_rate_hz": 20000.0, "task.n_sub_steps": 1000}
+"""Largest sensible values (a physics rate of 1e7 Hz runs for days)."""
+PRECISIONS = ("64-true", "32-true", "16-true", "16-mixed", "bf16-true", "bf16-mixed",
+              "transformer-engine", "transformer-engine-float16", "64", "32", "16", "bf16")
+"""``trainer.precision`` values Lightning accepts."""
+
+
+def _bad(key: str, value: Any, rule: str) -> ValueError:
+    return ValueError(f"{key}={value!r} is invalid: it must {rule}")
+
+
+def _check_numbers(cfg: DictConfig) -> None:
+    """The bounds of :data:`POSITIVE`, :data:`NON_NEGATIVE`, :data:`UPPER` and :data:`ODD`."""
+    for keys, fails, rule in ((POSITIVE, lambda v: v <= 0, "be above 0"),
+                              (NON_NEGATIVE, lambda v: v < 0, "be 0 or above")):
+        for key in keys:
+            value = OmegaConf.select(cfg, key)
+            if value is not None and fails(value):
+                raise _bad(key, value, rule)
+    for key, high in UPPER.items():
+        if OmegaConf.select(cfg, key) > high:
+            raise _bad(key, OmegaConf.select(cfg, key), f"be at most {high:g}")
+    for key in ODD:
+        value = OmegaConf.select(cfg, key)
+        if value < 1 or value % 2 != 1:
+            raise _bad(key, value, "be an odd integer, 1 or above")
+    for key in FRACTIONS:
+        split = OmegaConf.select(cfg, key)
+        fractions = (split.val_fraction, split.test_fraction)
+        if not all(0 <= f < 1 for f in fractions) or sum(fractions) >= 1:
+            raise _bad(f"{key}.val_fraction/test_fraction", list(fractions),
+                       "each lie in [0, 1) and sum below 1")
+
+
+def _check_models(cfg: DictConfig) -> None:
+    """Sizes the CAE can take, Lightning's precision, and a progress bar that can show."""
+    from tactile_lfd.models.layers import halvings
+
+    size, latent = cfg.preprocess.image_size, cfg.encoder.net.latent_size
+    try:
+        stages = halvings(size, latent)
+    except ValueError:
+        stages = -1
+    if not 0 <= stages <= len(cfg.encoder.net.channels):
+        raise _bad("preprocess.image_size", size,
+                   f"be encoder.net.latent_size={latent} times 2**k with k <= "
+                   f"{len(cfg.encoder.net.channels)} (the encoder's conv layers)")
+    if str(cfg.trainer.precision) not in PRECISIONS:
+        raise _bad("trainer.precision", cfg.trainer.precision, f"be one of {list(PRECISIONS)}")
+    bars = [c.get("_target_", "") for c in cfg.trainer.callbacks or ()
+            if str(c.get("_target_", "")).endswith("ProgressBar")]
+    if bars and not cfg.trainer.enable_progress_bar:
+        raise _bad("trainer.enable_progress_bar", False,
+                   f"be true while trainer.callbacks holds {bars} (or set trainer.callbacks=[])")
+
+
 def validate(cfg: DictConfig) -> DictConfig:
-    """Check the values the schema cannot type; returns ``cfg``.
+    """Check at once, before any stage runs, the values the schema cannot type; returns ``cfg``.
+
+    ``stage`` and ``policy.monitor`` against their names, the numeric bounds
+    (:data:`POSITIVE`, :data:`NON_NEGATIVE`, :data:`FRACTIONS`, :data:`ODD`, :data:`UPPER`),
+    the CAE's input size, Lightning's precision and progress bar, and the evaluation's
+    objects and directions (:func:`tactile_lfd.evaluation.protocols.check`) and the rig's
+    uncertainty ranges (:func:`tactile_lfd.sim.uncertainty.check`): the whole config,
+    whichever stages run.
 
     Raises:
-        ValueError: On an unknown ``stage`` or ``policy.monitor``, listing the valid values.
+        ValueError: Naming the key, its value and the valid values or range.
     """
+    from tactile_lfd.evaluation.protocols import check as check_protocols
+    from tactile_lfd.sim.uncertainty import as_config as check_uncertainty
+
     stage_names(cfg.stage)
     if cfg.policy.monitor not in MONITORS:
         raise ValueError(
             f"policy.monitor={cfg.policy.monitor!r} is not a BC metric; valid: {list(MONITORS)}"
         )
+    _check_numbers(cfg)
+    _check_models(cfg)
+    check_protocols(cfg)
+    check_uncertainty(cfg.task.uncertainty)
     return cfg
 
 

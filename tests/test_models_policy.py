@@ -213,6 +213,9 @@ def test_temporal_ensemble_blends_each_chunks_prediction_for_now(compose_cfg, de
 
 
 def test_chunk_below_one_fails_when_built(compose_cfg):
-    cfg = compose_cfg("encoder=cae_small", "policy.chunk=0")
+    with pytest.raises(ValueError, match="policy.chunk=0"):  # at compose
+        compose_cfg("encoder=cae_small", "policy.chunk=0")
+    cfg = compose_cfg("encoder=cae_small")
+    cfg.policy.chunk = 0  # a config built in Python: the builder checks it too
     with pytest.raises(ValueError, match="policy.chunk=0"):
         build_bc_net(cfg, (16, 16, 16))

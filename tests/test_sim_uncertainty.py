@@ -116,10 +116,12 @@ def test_a_bad_range_fails_naming_the_key(override, key):
         sim.load("pinch_grasp", seed=0, uncertainty={override: key}, **SMALL)
 
 
-def test_a_bad_range_from_the_command_line_fails_at_task_build(compose_cfg):
-    cfg = compose_cfg(*FRAMES, "task.uncertainty.table_height=0.02")
-    with pytest.raises(ValueError, match=r"task\.uncertainty\.table_height=0\.02.*\[0, 0\.006\]"):
-        make_env(cfg)
+def test_a_bad_range_fails_at_compose_and_at_task_build(compose_cfg):
+    message = r"task\.uncertainty\.table_height=0\.02.*\[0, 0\.006\]"
+    with pytest.raises(ValueError, match=message):
+        compose_cfg(*FRAMES, "task.uncertainty.table_height=0.02")
+    with pytest.raises(ValueError, match=message):
+        sim.load("pinch_grasp", seed=0, render_tactile=False, uncertainty={"table_height": 0.02})
 
 
 def _expert_outcome(compose_cfg, task: str, seed: int) -> str:

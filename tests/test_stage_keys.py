@@ -7,7 +7,7 @@ from tactile_lfd.study.stage_keys import bc_payload, cae_payload
 
 DATASETS = {"cae_trial": "trials-key", "demo": "demos-key"}
 DISPLAY = (
-    "trainer.enable_progress_bar=false",
+    "trainer.enable_progress_bar=false trainer.callbacks=[]",
     "trainer.enable_model_summary=false",
     "trainer.log_every_n_steps=1",
     "trainer.callbacks=[]",  # trainer=cpu's RichProgressBar
