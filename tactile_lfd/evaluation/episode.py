@@ -14,6 +14,7 @@ from omegaconf import DictConfig
 from tactile_lfd.demos.base import rollout
 from tactile_lfd.demos.factory import control_dt
 from tactile_lfd.evaluation.agents import Agent
+from tactile_lfd.evaluation.oracle import ShadowedAgent
 from tactile_lfd.evaluation.protocols import EpisodeSpec
 from tactile_lfd.evaluation.video import EpisodeVideo
 from tactile_lfd.sim import Outcome, load
@@ -36,6 +37,8 @@ class EpisodeRecord:
         seconds: Wall-clock seconds.
         video: The video's path relative to the run directory, if one was written.
         video_error: Why the video stopped early, if it did.
+        oracle: With ``eval.oracle``, the expert shadow's summary of the episode
+            (:func:`~tactile_lfd.evaluation.oracle.summarize_trace`).
     """
 
     protocol: str
@@ -48,6 +51,7 @@ class EpisodeRecord:
     seconds: float
     video: str | None = None
     video_error: str | None = None
+    oracle: dict[str, Any] | None = None
 
     @property
     def success(self) -> bool:
@@ -116,4 +120,5 @@ def run_episode(cfg: DictConfig, spec: EpisodeSpec, agent: Agent, run_dir: Path)
         seconds=time.perf_counter() - start,
         video=str(written.relative_to(run_dir)) if written is not None else None,
         video_error=video.error if video is not None else None,
+        oracle=agent.summary() if isinstance(agent, ShadowedAgent) and agent.trace else None,
     )

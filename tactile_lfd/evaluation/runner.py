@@ -19,9 +19,11 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from tactile_lfd.evaluation.agents import AGENTS, Agent
+from tactile_lfd.demos.factory import control_dt
+from tactile_lfd.evaluation.agents import AGENTS, Agent, expert_agent
 from tactile_lfd.evaluation.episode import EpisodeRecord, failure_reason, run_episode
 from tactile_lfd.evaluation.metrics import summarize
+from tactile_lfd.evaluation.oracle import TOLERANCE_MM, ShadowedAgent, aggregate
 from tactile_lfd.evaluation.protocols import EpisodeSpec, plan
 from tactile_lfd.evaluation.schema import agent_kind
 from tactile_lfd.models.factory import PolicyWeights, StageCheckpoints, portable_weights
@@ -45,7 +47,10 @@ def _episode_runner(
     cfg, weights, run_dir = context
     if not isinstance(cfg, DictConfig):
         cfg = OmegaConf.create(cfg)
-    return cfg, AGENTS[agent_kind(cfg).value](cfg, weights), Path(run_dir)
+    agent = AGENTS[agent_kind(cfg).value](cfg, weights)
+    if cfg.eval.oracle:
+        agent = ShadowedAgent(agent, expert_agent(cfg), control_dt(cfg))
+    return cfg, agent, Path(run_dir)
 
 
 def _run_spec(runner: EpisodeRunner, spec: EpisodeSpec) -> EpisodeRecord:
@@ -157,10 +162,13 @@ def evaluate(
     records = evaluate_records(cfg, policy_or_ckpt, run_dir)
     protocols = list(dict.fromkeys(r.protocol for r in records))
     agent = agent_kind(cfg).value
-    return {
-        p: {**summarize([r for r in records if r.protocol == p]), "agent": agent}
-        for p in protocols
-    }
+    out = {p: {**summarize([r for r in records if r.protocol == p]), "agent": agent}
+           for p in protocols}
+    if cfg.eval.oracle:
+        for p in protocols:
+            shadowed = [r.oracle for r in records if r.protocol == p and r.oracle]
+            out[p]["oracle"] = aggregate(shadowed, TOLERANCE_MM)
+    return out
 
 
 def evaluate_stage(

@@ -117,6 +117,9 @@ class EvalConfig:
         objects: The ``unseen_objects`` protocol's catalogue names, cycled over episodes.
         pushes: The ``pushes`` protocol.
         video: Episode videos.
+        oracle: Shadow the acting agent with the scripted expert and record, per phase,
+            where their commands part (:mod:`tactile_lfd.evaluation.oracle`; the
+            episodes are unchanged): ``results.json``'s ``eval.<protocol>.oracle``.
         progress: Show a progress bar.
     """
 
@@ -132,6 +135,7 @@ class EvalConfig:
     objects: list[str] = field(default_factory=lambda: list(UNSEEN_OBJECTS))
     pushes: PushTrialConfig = field(default_factory=PushTrialConfig)
     video: VideoConfig = field(default_factory=VideoConfig)
+    oracle: bool = False
     progress: bool = True
 
 

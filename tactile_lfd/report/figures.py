@@ -77,3 +77,35 @@ def loss_curves(path: Path, title: str) -> bytes | None:
     axes.set_title(title, fontsize="small")
     axes.legend(fontsize="small")
     return _png(figure)
+
+
+ORACLE_PHASES = ("approach", "press", "roll_and_lift", "hold", "regrasp")
+"""The expert shadow's phase groups, in episode order (:mod:`tactile_lfd.evaluation.oracle`)."""
+
+
+def oracle_chart(jobs: Sequence[Job], protocols: Sequence[str]) -> bytes | None:
+    """Bars per phase: median distance (mm) of a shadowed job's commands from the expert's.
+
+    One panel per protocol, one bar per job; ``None`` if no job ran with ``eval.oracle``.
+    """
+    shadowed = [(j, p) for p in protocols for j in jobs
+                if "oracle" in (j.evaluation.get(p) or {})]
+    if not shadowed:
+        return None
+    panels = list(dict.fromkeys(p for _, p in shadowed))
+    figure = Figure(figsize=(4.2 * len(panels), 3.4))
+    for k, protocol in enumerate(panels):
+        axes = figure.add_subplot(1, len(panels), k + 1)
+        group = [j for j, p in shadowed if p == protocol]
+        width = 0.8 / len(group)
+        x = np.arange(len(ORACLE_PHASES))
+        for i, job in enumerate(group):
+            phases = job.evaluation[protocol]["oracle"]["phases"]
+            values = [phases.get(name, {}).get("position_mm", np.nan) for name in ORACLE_PHASES]
+            axes.bar(x + (i - (len(group) - 1) / 2) * width, values, width, label=job.label)
+        axes.set_xticks(x, [name.replace("_", "\n") for name in ORACLE_PHASES], fontsize="small")
+        axes.set_title(protocol)
+        axes.set_ylabel("median |command - expert's| (mm)")
+    if len({j.label for j, _ in shadowed}) > 1:
+        figure.axes[-1].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    return _png(figure)

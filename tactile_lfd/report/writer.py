@@ -19,8 +19,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from tactile_lfd.evaluation.oracle import TOLERANCE_MM
 from tactile_lfd.evaluation.schema import ProtocolName
-from tactile_lfd.report.figures import loss_curves, success_rate_chart
+from tactile_lfd.report.figures import loss_curves, oracle_chart, success_rate_chart
 from tactile_lfd.report.jobs import REPORT_FILES, Job, find_jobs
 from tactile_lfd.report.pooling import distinct, mean_std, pool
 from tactile_lfd.report.render import (
@@ -118,6 +119,20 @@ def pooled_table(jobs: Sequence[Job], protocols: Sequence[str]) -> Table:
     return Table(["variant", "agent", "seeds", *protocols, "bc.test_loss_next"], rows)
 
 
+def oracle_table(jobs: Sequence[Job], protocols: Sequence[str]) -> Table:
+    """One row per shadowed job and protocol: how many episodes left the expert, where first."""
+    rows = []
+    for job in jobs:
+        for protocol in protocols:
+            oracle = (job.evaluation.get(protocol) or {}).get("oracle")
+            if oracle:
+                first = ", ".join(f"{k} {v}" for k, v in oracle["first_divergence_phase"].items())
+                rows.append([job.label, protocol, f"{oracle['diverged']}/{oracle['episodes']}",
+                             first or "-", str(oracle["first_divergence_time"] or "-")])
+    return Table(["job", "protocol", f"diverged (> {TOLERANCE_MM:g} mm)", "first in phase",
+                  "median time (s)"], rows)
+
+
 def errors_table(jobs: Sequence[Job]) -> Table:
     """One row per failed job: the stage, the error type and message."""
     rows = [
@@ -166,6 +181,12 @@ def build_blocks(jobs: Sequence[Job], root: Path, files: Path) -> list[Block]:
                              ("By object and push direction", groups_table(jobs, protocols))):
             if table.rows:
                 blocks += [Heading(title), table]
+        oracle = oracle_chart(jobs, protocols)
+        if oracle is not None:
+            (files / "oracle.png").write_bytes(oracle)
+            blocks += [Heading("Where the agent leaves the expert (eval.oracle)"),
+                       Image(oracle, f"{REPORT_FILES}/oracle.png", "expert shadow"),
+                       oracle_table(jobs, protocols)]
     details = [b for job in jobs for b in job_blocks(job, root, files)]
     if details:
         blocks += [Heading("Training curves, figures and videos"), *details]
