@@ -15,6 +15,7 @@ from tactile_lfd.report.writer import write_report
 from tactile_lfd.saliency.attribution import (
     attribute,
     bc_normalizers,
+    executed_outputs,
     group_sizes,
     group_sums,
     modality_weights,
@@ -79,6 +80,20 @@ def test_attribution_of_the_real_network_matches_one_backward_pass_per_output(co
             expected[n] += (grad * v)[0].abs()
     for n in inputs:
         assert torch.allclose(importance[n], expected[n], rtol=1e-4, atol=1e-6), n
+
+
+def test_only_the_first_frame_of_a_chunk_is_attributed(compose_cfg):
+    cfg = compose_cfg(*TINY)
+    torch.manual_seed(0)
+    net = fresh_policy(cfg).net.eval()
+    inputs = {"latents": torch.randn(1, 2, *net.latent_shape), "ssim": torch.rand(1, 2),
+              "proprio": torch.randn(1, 12)}
+    first = executed_outputs(net)
+    assert net.chunk == 40 and first(**inputs).shape == (1, 12)
+    torch.testing.assert_close(first(**inputs), net(**inputs)[:, :12])
+    ones = attribute(first, inputs, bc_normalizers(net))
+    whole = attribute(net, inputs, bc_normalizers(net))
+    assert all(0 < ones[n].sum() < whole[n].sum() for n in inputs)
 
 
 @pytest.mark.parametrize("normalization", ["none", "size", "minmax"])

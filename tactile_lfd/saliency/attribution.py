@@ -26,7 +26,11 @@ Method (``saliency.attribution``):
 - ``gradient``: ``a_k(z_i) = dy_k/dz_i``, the classic saliency map (sensitivity).
 
 The importance of a feature sums ``|a_k|`` over the output dimensions (absolute values per
-output, so that opposite effects on two outputs do not cancel). ``I`` sums it over the
+output, so that opposite effects on two outputs do not cancel). For a network that predicts
+a chunk of future commands, the outputs are the 12 of the chunk's first frame, the command
+this step's prediction contributes first (:func:`executed_outputs`): attributing the whole
+chunk (40 x 12 outputs) would weigh commands 0.67 s ahead like the next one and cost 40
+times as much. ``I`` sums it over the
 tactile features, ``J`` over the proprioceptive ones (the paper's definitions).
 
 Normalisation ``N`` (``saliency.normalization``), then ``W_i = N(I) / (N(I) + N(J))``,
@@ -69,6 +73,15 @@ PROPRIO_INPUTS = ("proprio",)
 def bc_normalizers(net: BCNet) -> dict[str, Normalizer]:
     """The normalisers of ``net``'s forward inputs, by input name."""
     return {"latents": net.latent_norm, "ssim": net.ssim_norm, "proprio": net.proprio_norm}
+
+
+def executed_outputs(net: BCNet) -> Callable[..., torch.Tensor]:
+    """``net``'s forward restricted to its first predicted frame: ``(B, ...) -> (B, 12)``."""
+
+    def forward(**inputs: torch.Tensor) -> torch.Tensor:
+        return net.chunked(net(**inputs))[:, 0]
+
+    return forward
 
 
 def attribute(

@@ -48,6 +48,7 @@ from tactile_lfd.saliency.attribution import (
     attribute,
     bc_normalizers,
     captured_inputs,
+    executed_outputs,
     group_sizes,
     group_sums,
     modality_weights,
@@ -89,7 +90,7 @@ class AttributingAgent(Agent):
         net = self.agent.policy.net
         with captured_inputs(net) as inputs:
             action = self.agent.act(observation)
-        importance = attribute(net, inputs, bc_normalizers(net), self.method)
+        importance = attribute(executed_outputs(net), inputs, bc_normalizers(net), self.method)
         self.sizes = group_sizes(importance)
         sums = {f"importance_{key}": value for key, value in group_sums(importance).items()}
         self.steps.append({**sums, "action": np.asarray(action),
