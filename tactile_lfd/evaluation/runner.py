@@ -64,21 +64,44 @@ def _lost(spec: EpisodeSpec, error: BaseException) -> EpisodeRecord:
                          failure_reason(error), 0, 0.0, 0.0)
 
 
+EPISODES_PER_WORKER = 8
+"""Fewest episodes per worker when ``eval.workers`` is ``null``: starting a spawned worker
+(imports, MuJoCo, torch) costs about 14 s, several short episodes' worth, so two workers
+ran 12 two-second episodes slower than one."""
+
+
+def episode_workers(requested: int | None, episodes: int) -> int:
+    """How many processes run ``episodes`` episodes.
+
+    ``requested`` (``eval.workers``) as given, but never more than the episodes; ``None``:
+    every core, but at least :data:`EPISODES_PER_WORKER` episodes each. More workers than
+    twice the cores are allowed (a shared machine's affinity may grow) and warned about.
+    """
+    cores = available_cores()
+    if requested is None:
+        requested = min(cores, -(-episodes // EPISODES_PER_WORKER))
+    elif requested > 2 * cores:
+        log.warning("eval.workers=%d is more than twice this process's %d cores: the "
+                    "episodes will compete for them", requested, cores)
+    return max(1, min(requested, episodes))
+
+
 def run_episodes(
     cfg: DictConfig, specs: Sequence[EpisodeSpec], weights: PolicyWeights | None, run_dir: Path
 ) -> Iterator[EpisodeRecord]:
     """Run ``specs`` in ``eval.workers`` processes; yield each record as it completes.
 
-    Through :func:`tactile_lfd.workers.run_in_workers`: one worker runs the episodes in
-    this process; each process builds its agent once, with ``eval.torch_threads``. An
-    episode whose worker dies (which breaks the pool: every unfinished episode with it) is
-    recorded as a failure with the pool's error as its reason.
+    Through :func:`tactile_lfd.workers.run_in_workers`, in :func:`episode_workers`
+    processes: one worker runs the episodes in this process; each process builds its agent
+    once, with ``eval.torch_threads``. An episode whose worker dies (which breaks the pool:
+    every unfinished episode with it) is recorded as a failure with the pool's error as its
+    reason.
 
     Raises:
         RuntimeError: If the pool breaks before any episode finished (it could not start
             its workers): nothing was measured, and nothing is recorded as a failure.
     """
-    workers = max(1, min(cfg.eval.workers or available_cores(), len(specs)))
+    workers = episode_workers(cfg.eval.workers, len(specs))
     portable = cfg if workers == 1 else OmegaConf.to_container(cfg, resolve=True,
                                                                enum_to_str=True)
     os.environ.setdefault("MUJOCO_GL", "egl")  # read by dm_control when a worker imports it

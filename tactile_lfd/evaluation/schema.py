@@ -107,7 +107,8 @@ class EvalConfig:
         seed: Base of the episodes' seeds (:mod:`tactile_lfd.evaluation.seeds`), disjoint
             from the collection's; the same for every job of a sweep by default, so variants
             meet the same episodes.
-        workers: Worker processes; ``null``: every core of this process's affinity.
+        workers: Worker processes; ``null``: every core of this process's affinity, with at
+            least 8 episodes each (a worker costs about 14 s to start).
         start_method: ``spawn`` or ``forkserver``.
         torch_threads: Torch threads per worker.
         time_limit: Episode length, s; ``null``: the protocol's task's own (15 s, re-grasp
