@@ -17,8 +17,8 @@ pytestmark = pytest.mark.e2e  # records whole episodes in worker processes
 
 
 SMALL = (
-    "tactile.width=32",
-    "tactile.height=32",
+    "tactile.width=64",  # the expert needs 64 px (docs/TASK.md)
+    "tactile.height=64",
     "collect.progress=false",
     "data.num_demos=2",
     "data.num_heldout_demos=0",
