@@ -101,6 +101,7 @@ POSITIVE = (
     "trainer.num_nodes", "trainer.accumulate_grad_batches", "trainer.log_every_n_steps",
     "trainer.check_val_every_n_epoch", "eval.episodes", "eval.workers", "eval.torch_threads",
     "eval.pushes.duration", "eval.video.width", "eval.video.height", "eval.video.stride",
+    "data.lock_timeout", "eval.wall_time_limit", "collect.wall_time_limit",
 )
 """Keys whose value must be above 0 (``null``, where allowed, is not checked)."""
 NON_NEGATIVE = (

@@ -283,3 +283,29 @@ def test_video_csv_missing_video(tmp_path, same_rate_source):
     (src / "tactile_right.avi").unlink()
     with pytest.raises(EpisodeError, match="no video tactile_right"):
         import_recordings("video_csv", src, tmp_path / "dst", _cfg())
+
+
+def test_video_csv_nan_cell_names_the_file_column_and_row(tmp_path, same_rate_source):
+    src = write_video_csv(tmp_path / "rec", same_rate_source, "FFV1", ".avi", True)
+    lines = (src / "poses.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    row = lines[4].split(",")  # data row 3
+    row[header.index("pose_left_qy")] = "nan"
+    lines[4] = ",".join(row)
+    (src / "poses.csv").write_text("\n".join(lines) + "\n")
+    with pytest.raises(EpisodeError, match=r"poses.csv: column 'pose_left_qy': non-finite "
+                                           r"value nan in data row 3 \(line 5\)"):
+        import_recordings("video_csv", src, tmp_path / "dst", _cfg())
+    assert not list((tmp_path / "dst").glob("*.h5")) and Dataset(tmp_path / "dst").names() == []
+
+
+def test_bag_with_a_nan_pose_names_the_bag_topic_and_message(tmp_path, source):
+    proprio = source.streams["proprio"]
+    value = proprio.value.copy()
+    value[2, 1] = np.nan  # the left arm's y of its third measured pose
+    streams = {**source.streams, "proprio": type(proprio)(proprio.time, value)}
+    bag = write_bag(tmp_path / "demo", Episode(source.meta, streams), False, "rgb8")
+    with pytest.raises(EpisodeError, match=r"topic /left_arm/ee_pose .*non-finite value nan "
+                                           r"at index \(2, 1\)") as info:
+        import_recordings("rosbag", bag, tmp_path / "dst", _cfg())
+    assert info.value.path == bag

@@ -1,7 +1,8 @@
 """The project's one caching idiom: results keyed by what determines them, computed once.
 
 - :func:`config_key`: the short hash of a payload (config sections, upstream keys);
-- :func:`locked`: the file lock of a path (``<path>.lock``), across processes;
+- :func:`~tactile_lfd.data.locks.locked`: the file lock of a path (``<path>.lock``), across
+  processes, naming its holder, with a timeout (``data.lock_timeout``);
 - :func:`cached_file`: a file reused if it is there, else written once under its lock
   (the preprocessed datasets, the latent maps);
 - :func:`cached_artifact`: a stage's folder, complete once its ``artifact.json`` is written
@@ -41,17 +42,15 @@ import json
 import logging
 import os
 import shutil
-from collections.abc import Callable, Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from filelock import FileLock
-
 from tactile_lfd.data.atomic import write_json_atomic
 from tactile_lfd.data.dataset import file_sha256
+from tactile_lfd.data.locks import locked
 
 log = logging.getLogger(__name__)
 
@@ -72,18 +71,9 @@ def config_key(payload: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-@contextmanager
-def locked(path: str | Path) -> Iterator[None]:
-    """Hold the lock of ``path`` (the file ``<path>.lock`` beside it), across processes."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with FileLock(f"{path}.lock"):
-        yield
-
-
 def cached_file(
     path: str | Path, write: Callable[[Path], None],
-    reusable: Callable[[Path], bool] | None = None,
+    reusable: Callable[[Path], bool] | None = None, lock_timeout: float | None = None,
 ) -> bool:
     """Reuse the file ``path`` if it is there, else write it once, under its lock.
 
@@ -95,9 +85,13 @@ def cached_file(
             file committed last, :func:`tactile_lfd.data.atomic.commit`).
         reusable: ``(path) -> bool``: whether an existing file holds what is asked for
             (default: any existing file does).
+        lock_timeout: Seconds to wait for another process writing it (``None``: for ever).
 
     Returns:
         ``True`` if the file was reused, ``False`` if ``write`` computed it.
+
+    Raises:
+        LockTimeout: If the wait for the lock outlasts ``lock_timeout``.
     """
     path = Path(path)
 
@@ -106,7 +100,7 @@ def cached_file(
 
     if ready():
         return True
-    with locked(path):
+    with locked(path, lock_timeout):
         if ready():
             return True
         write(path)
@@ -136,11 +130,14 @@ def cached_artifact(
     payload: dict[str, Any],
     compute: Callable[[Path], dict[str, Any]],
     files: Mapping[str, FileCheck] | None = None,
+    lock_timeout: float | None = None,
 ) -> Artifact:
     """The artifact of ``stage`` for ``payload``: reused if complete, else computed.
 
     A complete artifact found damaged (:func:`read_artifact`) is logged, moved aside
-    (:func:`set_aside`) and computed again.
+    (:func:`set_aside`) and computed again. A computation that raises writes no
+    ``artifact.json`` (so nothing of it is ever reused as complete); its folder stays to
+    resume from if it holds a file, and is removed if it holds none.
 
     Args:
         cache_dir: The cache's root.
@@ -150,16 +147,21 @@ def cached_artifact(
             hold an interrupted try's files to resume from).
         files: The results' entries that name a file inside the folder (``""`` or missing:
             none), each with the function that loads it, run when the artifact is reused.
+        lock_timeout: Seconds to wait for another job computing the same artifact
+            (``None``: for ever).
 
     Returns:
         The artifact.
+
+    Raises:
+        LockTimeout: If the wait for the artifact's lock outlasts ``lock_timeout``.
     """
     key = config_key(payload)
     root = Path(cache_dir) / stage
     root.mkdir(parents=True, exist_ok=True)
     path = root / key
     files = files or {}
-    with locked(path):
+    with locked(path, lock_timeout):
         if (path / MARKER).exists():
             try:
                 results = read_artifact(path, files)
@@ -170,10 +172,22 @@ def cached_artifact(
                 log.info("stage %s: reusing %s", stage, path)
                 return Artifact(path, key, results, True)
         path.mkdir(exist_ok=True)
-        results = compute(path)
+        try:
+            results = compute(path)
+        except BaseException:
+            _remove_if_empty(path)
+            raise
         write_json_atomic(path / MARKER, {"stage": stage, "key": key, "payload": payload,
                                           **_record(path, results, files)})
     return Artifact(path, key, results, False)
+
+
+def _remove_if_empty(folder: Path) -> None:
+    """Delete ``folder`` (and its empty sub-folders) if no file lies anywhere in it."""
+    if any(p.is_file() for p in folder.rglob("*")):
+        return
+    shutil.rmtree(folder)
+    log.info("removed the empty folder %s of a failed computation", folder)
 
 
 def _record(

@@ -124,11 +124,15 @@ class Dataset:
         """Add (or refresh) a committed episode file in the manifest.
 
         Raises:
-            EpisodeError: If the file is not a valid episode.
+            EpisodeError: If the file is not a valid episode, or the manifest holds its
+                episode's name under another file that exists (naming both).
         """
         with EpisodeFile(path) as f:
             name, times = f.meta.name, f.time(TACTILE[0])
             kind, outcome = f.meta.kind, f.meta.outcome
+        known = self.entries().get(name)
+        if known is not None and known.file != path.name and (self.root / known.file).exists():
+            raise duplicate_name(name, self.root / known.file, path)
         stat = path.stat()
         entry = ManifestEntry(
             file=path.name, sha256=file_sha256(path), size=stat.st_size,
@@ -192,10 +196,12 @@ class DatasetScan:
     Attributes:
         files: Episode files whose layout is valid, sorted by name.
         errors: One error per bad episode (the file and the problem).
+        names: The episode name each of ``files`` holds (its metadata's), by file.
     """
 
     files: list[Path]
     errors: list[EpisodeError]
+    names: dict[Path, str]
 
 
 def scan_dataset(root: str | Path) -> DatasetScan:
@@ -205,24 +211,57 @@ def scan_dataset(root: str | Path) -> DatasetScan:
 
     Raises:
         FileNotFoundError: If the folder does not exist.
-        EpisodeError: If its manifest is unreadable.
+        EpisodeError: If its manifest is unreadable, or two files hold episodes of the
+            same name (the same episode under two file names: the message names both).
     """
     dataset = Dataset(root)
     listed = {dataset.root / e.file for e in dataset.entries().values()}
-    files, errors = [], []
+    files, errors, names = [], [], {}
     for path in sorted(listed | set(_episode_files(dataset.root))):
         if not path.exists():
             errors.append(EpisodeError(path, f"listed in {MANIFEST} but the file is missing"))
             continue
         try:
-            EpisodeFile(path).close()
+            with EpisodeFile(path) as f:
+                names[path] = f.meta.name
         except EpisodeError as err:
             errors.append(err)
             continue
         files.append(path)
+    first: dict[str, Path] = {}
+    for path in files:
+        other = first.setdefault(names[path], path)
+        if other != path:
+            raise duplicate_name(names[path], other, path)
     for err in errors:
         log.warning("bad episode: %s", err)
-    return DatasetScan(files, errors)
+    return DatasetScan(files, errors, names)
+
+
+def duplicate_name(name: str, first: Path, second: Path) -> EpisodeError:
+    """The error of two files that hold episodes named ``name`` in one dataset."""
+    return EpisodeError(second, f"holds episode {name!r}, as does {first}: one episode under "
+                                "two file names (remove one of them)")
+
+
+def remove_if_empty(root: str | Path) -> bool:
+    """Delete the dataset folder ``root`` if it holds no episode file; say whether it did.
+
+    Only the folder's own bookkeeping may be left in it (an empty manifest, its lock file,
+    temporary files of dead writers); anything else keeps the folder.
+    """
+    root = Path(root)
+    if not root.is_dir():
+        return False
+    remove_stale_temps(root)
+    entries = list(root.iterdir())
+    bookkeeping = {MANIFEST, f".{MANIFEST}.lock"}
+    if any(p.name not in bookkeeping for p in entries) or _lists_episodes(root):
+        return False
+    for path in entries:
+        path.unlink()
+    root.rmdir()
+    return True
 
 
 @dataclass
@@ -253,6 +292,14 @@ def load_dataset(root: str | Path) -> DatasetLoad:
             log.warning("bad episode: %s", err)
             errors.append(err)
     return DatasetLoad(episodes, errors)
+
+
+def _lists_episodes(root: Path) -> bool:
+    """Whether the manifest of ``root`` lists an episode (or cannot be read)."""
+    try:
+        return bool(Dataset(root).entries())
+    except EpisodeError:
+        return True
 
 
 def file_sha256(path: Path) -> str:

@@ -26,6 +26,7 @@ from tactile_lfd.data.episode import (
     check_stream,
     is_image_stream,
 )
+from tactile_lfd.data.finite import NonFiniteError, first_non_finite, require_finite
 
 # HDF5 filters by name; on camera frames lzf writes ~3x faster than gzip, which is only
 # ~1.2-1.7x smaller (benchmarks/bench_data.py)
@@ -76,6 +77,7 @@ class EpisodeWriter(AbortOnExit):
         self._file: h5py.File | None = h5py.File(self._tmp, "w")
         self._streams = self._file.create_group("streams")
         self._last_time: dict[str, float] = {}
+        self._counts: dict[str, int] = {}  # samples appended per stream
         self._shapes: dict[str, tuple[int, ...]] = {}
         self._pending: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
         self._pending_bytes = 0
@@ -94,7 +96,8 @@ class EpisodeWriter(AbortOnExit):
             value: ``(n, ...)`` samples (or one sample without the leading axis).
 
         Raises:
-            ValueError: If the samples break the format (naming the stream).
+            ValueError: If the samples break the format or hold a NaN or infinity
+                (:class:`~tactile_lfd.data.finite.NonFiniteError`), naming the stream.
         """
         time = np.array(time, dtype=np.float64)
         value = np.array(value)
@@ -103,6 +106,8 @@ class EpisodeWriter(AbortOnExit):
         if not is_image_stream(name):
             value = value.astype(np.float64)
         check_stream(name, time, value.shape, value.dtype)
+        require_finite(value, f"stream {name!r}", offset=self._counts.get(name, 0))
+        self._counts[name] = self._counts.get(name, 0) + len(value)
         if name in self._last_time and time[0] <= self._last_time[name]:
             raise ValueError(
                 f"stream {name!r}: time {time[0]:.6f} s is not after the last sample "
@@ -236,12 +241,19 @@ class EpisodeFile:
         """Read stream ``name``'s values (all, a slice or sorted indices).
 
         Raises:
-            EpisodeError: If the stored data cannot be decoded (checksum or filter error).
+            EpisodeError: If the stored data cannot be decoded (checksum or filter error),
+                or holds a NaN or infinity (naming the stream and the first bad sample).
         """
         try:
-            return self._file["streams"][name][value_key(name)][index]
+            values = self._file["streams"][name][value_key(name)][index]
         except OSError as err:
             raise EpisodeError(self.path, f"stream {name!r}: unreadable data ({err})") from None
+        bad = first_non_finite(values)
+        if bad is not None:
+            sample = int(np.arange(len(self._times[name]))[index][bad[0]])  # in the stream
+            error = NonFiniteError(f"stream {name!r}", (sample, *bad[1:]), float(values[bad]))
+            raise EpisodeError(self.path, str(error))
+        return values
 
     def load(self) -> Episode:
         """The whole episode in memory."""

@@ -10,7 +10,9 @@ replays it (:mod:`tactile_lfd.evaluation.agents`):
   ``data.source=recorded`` the two folders themselves hold imported episodes;
 - episode ``i`` of a kind is named ``demo_0003`` / ``cae_0003`` (:data:`PREFIX`);
 - BC trains on ``demo_0000 .. demo_<data.num_demos - 1>`` and validates and tests on the
-  ``data.num_heldout_demos`` from :data:`HELDOUT_START` (:func:`demo_indices`).
+  ``data.num_heldout_demos`` from :data:`HELDOUT_START` (:func:`demo_indices`); the CAE on
+  ``cae_0000 .. cae_<data.num_cae_trials - 1>``: the stages read the episodes the config
+  names (:func:`dataset_names`), never more that an earlier job left in a folder.
 """
 
 from __future__ import annotations
@@ -82,6 +84,20 @@ def demo_names(cfg: DictConfig) -> dict[str, list[str]]:
     """The episode names of :func:`demo_indices`: ``train`` and ``heldout``."""
     return {part: [f"{PREFIX['demo']}_{i:04d}" for i in ids]
             for part, ids in demo_indices(cfg).items()}
+
+
+def dataset_names(cfg: DictConfig, kind: str) -> list[str] | None:
+    """The episodes of ``kind`` the config names, which its stages read, in index order.
+
+    Simulated data: the demonstrations of :func:`demo_names` (training and held-out) and
+    ``cae_0000 .. cae_<data.num_cae_trials - 1>``, whatever else earlier jobs recorded into
+    the same folder; recorded data: ``None`` (every episode of the folder).
+    """
+    if cfg.data.source != "sim":
+        return None
+    if kind == "demo":
+        return [name for names in demo_names(cfg).values() for name in names]
+    return [f"{PREFIX[kind]}_{i:04d}" for i in range(cfg.data.num_cae_trials)]
 
 
 def training_demos(cfg: DictConfig) -> list[Path]:

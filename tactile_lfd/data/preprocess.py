@@ -27,6 +27,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -39,7 +40,7 @@ import tactile_lfd.tactile.features
 import tactile_lfd.tactile.preprocess
 import tactile_lfd.tactile.ssim
 from tactile_lfd.data.artifacts import cached_file
-from tactile_lfd.data.dataset import Dataset, scan_dataset
+from tactile_lfd.data.dataset import SUFFIX, Dataset, scan_dataset
 from tactile_lfd.data.episode import COMMAND, PROPRIO, TACTILE, EpisodeError
 from tactile_lfd.data.episode_io import EpisodeFile
 from tactile_lfd.data.processed import ProcessedEpisode, ProcessedWriter
@@ -108,18 +109,28 @@ def preprocess_episode(episode: EpisodeFile, cfg: Any) -> ProcessedEpisode:
 
 
 def preprocess_dataset(
-    src_dir: str | Path, cfg_preprocess: Any, cache_dir: str | Path
+    src_dir: str | Path,
+    cfg_preprocess: Any,
+    cache_dir: str | Path,
+    names: Sequence[str] | None = None,
+    lock_timeout: float | None = None,
 ) -> tuple[Path, bool]:
-    """Preprocess every good episode of a dataset folder into one cached file.
+    """Preprocess the good episodes of a dataset folder (all, or those named) into one file.
 
-    Bad episodes (unreadable, malformed) are logged and listed in the file's info
-    (``read_info(path)["skipped"]``), or fail the call if ``cfg_preprocess.strict``.
+    Bad episodes (unreadable, malformed, holding a NaN) are logged and listed in the file's
+    info (``read_info(path)["skipped"]``), or fail the call if ``cfg_preprocess.strict``;
+    so are named episodes the folder lacks. Episodes of the folder that ``names`` leaves
+    out (an earlier job's, which asked for more) are not read: the file holds exactly the
+    named ones that are there.
 
     Args:
         src_dir: A dataset folder (see :mod:`tactile_lfd.data.dataset`).
         cfg_preprocess: The ``preprocess`` config node or a
             :class:`~tactile_lfd.data.schema.PreprocessConfig`.
         cache_dir: Folder of the processed files (created if missing).
+        names: The episodes to take, by name; ``None``: every episode of the folder.
+        lock_timeout: Seconds to wait for another process writing the same file
+            (``None``: for ever).
 
     Returns:
         The processed file (read it with :func:`~tactile_lfd.data.processed.load_processed`)
@@ -127,17 +138,26 @@ def preprocess_dataset(
 
     Raises:
         ValueError: If no episode is usable, or ``strict`` and one is bad (lists them all).
+        EpisodeError: If two files of the folder hold the same episode (naming both).
+        LockTimeout: If the wait for the file's lock outlasts ``lock_timeout``.
     """
     cfg = _as_config(cfg_preprocess)
     src_dir = Path(src_dir)
     cache_dir = Path(cache_dir)
     scan = scan_dataset(src_dir)
     bad = list(scan.errors)
+    files = scan.files
+    if names is not None:
+        files = [p for p in scan.files if scan.names[p] in set(names)]
+        bad = [err for err in bad if err.path.stem in set(names)]
+        found = {scan.names[p] for p in files} | {err.path.stem for err in bad}
+        bad += [EpisodeError(src_dir / f"{n}{SUFFIX}", "named by the config but not in the "
+                             "folder") for n in names if n not in found]
     _raise_if_strict(src_dir, bad, cfg.strict)
-    if not scan.files:
+    if not files:
         raise _no_usable_episode(src_dir, bad)
     dataset = Dataset(src_dir)
-    sources = [{"file": p.name, "sha256": dataset.file_hash(p)} for p in scan.files]
+    sources = [{"file": p.name, "sha256": dataset.file_hash(p)} for p in files]
     key = cache_key(sources, cfg)
     path = cache_dir / f"processed-{key[:20]}.h5"
     written = 0
@@ -145,7 +165,7 @@ def preprocess_dataset(
     def write(path: Path) -> None:
         nonlocal written
         with ProcessedWriter(path) as writer:
-            for source in scan.files:
+            for source in files:
                 try:
                     with EpisodeFile(source) as episode:
                         writer.add(preprocess_episode(episode, cfg))
@@ -160,7 +180,7 @@ def preprocess_dataset(
             info = {"key": key, "src_dir": str(src_dir), "config": asdict(cfg)}
             writer.commit({**info, "sources": sources, "skipped": skipped})
 
-    if cached_file(path, write):
+    if cached_file(path, write, lock_timeout=lock_timeout):
         return path, True
     log.info("preprocessed %d episodes of %s into %s", written, src_dir, path)
     return path, False

@@ -24,6 +24,7 @@ import h5py
 import numpy as np
 
 from tactile_lfd.data.atomic import AbortOnExit, commit, temp_path
+from tactile_lfd.data.finite import require_finite
 
 FORMAT = "tactile_lfd.processed"
 FORMAT_VERSION = 1
@@ -78,7 +79,14 @@ class ProcessedWriter(AbortOnExit):
         self._episodes = self._file.create_group("episodes")
 
     def add(self, episode: ProcessedEpisode) -> None:
-        """Append one episode (names must be unique)."""
+        """Append one episode (names must be unique).
+
+        Raises:
+            NonFiniteError: If an array holds a NaN or infinity (naming the episode, the
+                array and the first bad index; nothing of the episode is written).
+        """
+        for key in ARRAYS:
+            require_finite(getattr(episode, key), f"episode {episode.name!r}: {key}")
         group = self._episodes.create_group(episode.name)
         group.attrs["kind"] = episode.kind
         for key in ARRAYS:
@@ -121,17 +129,19 @@ def load_processed(path: str | Path) -> list[ProcessedEpisode]:
     """Read a processed dataset file: its episodes, sorted by name.
 
     Raises:
-        ValueError: If the file is not a processed dataset (naming the file).
+        ValueError: If the file is not a processed dataset, or an array holds a NaN or
+            infinity (naming the file, the episode, the array and the first bad index).
     """
     with _open(path) as f:
-        return [
-            ProcessedEpisode(
-                name=name,
-                kind=str(group.attrs["kind"]),
-                **{key: group[key][()] for key in ARRAYS},
-            )
-            for name, group in sorted(f["episodes"].items())
-        ]
+        return [_read_episode(path, name, group) for name, group in sorted(f["episodes"].items())]
+
+
+def _read_episode(path: str | Path, name: str, group: h5py.Group) -> ProcessedEpisode:
+    """Episode ``name`` of the processed file ``path``, its arrays checked finite."""
+    arrays = {key: group[key][()] for key in ARRAYS}
+    for key, array in arrays.items():
+        require_finite(array, f"{path}: episode {name!r}: {key}")
+    return ProcessedEpisode(name=name, kind=str(group.attrs["kind"]), **arrays)
 
 
 def read_info(path: str | Path) -> dict[str, Any]:

@@ -60,6 +60,10 @@ class DataConfig:
             validation (``demo_1000``) and test (``demo_1001``); recorded data sets 0 and
             splits the demos by ``policy.split`` instead.
         compression: HDF5 filter of the episode files (:class:`Compression`).
+        lock_timeout: Seconds a job waits for a cache lock held by another job (computing
+            the same dataset, processed file, latents or stage artifact) before it fails,
+            naming the lock file and its holder (:mod:`tactile_lfd.data.locks`); 6 h,
+            longer than any stage at the paper's scale; ``null``: wait for ever.
     """
 
     source: DataSource = DataSource.sim
@@ -72,6 +76,7 @@ class DataConfig:
     num_cae_trials: int = 20
     num_heldout_demos: int = 2
     compression: Compression = Compression.lzf
+    lock_timeout: float | None = 21600.0
 
 
 @dataclass

@@ -35,8 +35,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from tactile_lfd.data.artifacts import locked
-from tactile_lfd.data.dataset import Dataset
+from tactile_lfd.data.dataset import Dataset, remove_if_empty
 from tactile_lfd.data.episode import EpisodeError, EpisodeMeta
 from tactile_lfd.data.episode_io import EpisodeFile
 from tactile_lfd.data.layout import (
@@ -48,9 +47,10 @@ from tactile_lfd.data.layout import (
     fingerprint,
     training_demos,
 )
+from tactile_lfd.data.locks import locked
 from tactile_lfd.data.preprocess import LABEL
 from tactile_lfd.data.recorder import EpisodeRecorder
-from tactile_lfd.demos.base import PRIVILEGED, rollout
+from tactile_lfd.demos.base import PRIVILEGED, WALL_TIME_LIMIT, WallTimeLimitError, rollout
 from tactile_lfd.demos.factory import build_demonstrator, control_dt
 from tactile_lfd.sim import OBJECTS, make_env
 from tactile_lfd.workers import progress_bar, run_in_workers
@@ -146,8 +146,13 @@ def _record_try(
                 observation[LABEL] = label
             recorder.add(observation, action)
 
-        rollout(env, demonstrator, seed=seed, on_step=record)
-        outcome = env.task.outcome.value
+        try:
+            rollout(env, demonstrator, seed=seed, on_step=record,
+                    wall_time_limit=cfg.collect.wall_time_limit)
+            outcome = env.task.outcome.value
+        except WallTimeLimitError as error:
+            log.warning("%s, try %d: %s", job.name, attempt, error)
+            outcome = WALL_TIME_LIMIT
         if job.kind == "cae_trial":
             recorder.finish(outcome="unknown", task_outcome=outcome)
         elif outcome == "success" or keep:
@@ -224,8 +229,13 @@ def collect(
         demos_dir, cae_dir = Path(dst_dir) / "demos", Path(dst_dir) / "cae_trials"
     with ExitStack() as locks:
         for folder in (demos_dir, cae_dir):
-            locks.enter_context(locked(folder))
-        return _collect_into(cfg, demos_dir, cae_dir, max_new, start)
+            locks.enter_context(locked(folder, cfg.data.lock_timeout))
+        try:
+            return _collect_into(cfg, demos_dir, cae_dir, max_new, start)
+        finally:
+            for folder in (demos_dir, cae_dir):
+                if remove_if_empty(folder):
+                    log.info("removed %s: it holds no episode", folder)
 
 
 def _collect_into(

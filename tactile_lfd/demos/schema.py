@@ -229,6 +229,10 @@ class CollectConfig:
         cae_trial_time: Length of one CAE trial, seconds.
         cae_objects: Objects the CAE trials draw from (empty: the whole catalogue).
         record_privileged: Also record ``object_pose`` and the taxel depths (analysis).
+        wall_time_limit: Wall-clock seconds one try may run (checked between control
+            steps); one that runs longer ends as a failed try (``task_outcome:
+            wall_time_limit`` in its episode's ``extra``) and collection goes on; ``null``:
+            no limit. Not part of the datasets' fingerprint.
         workers: Episodes recorded in parallel processes.
         progress: Show a progress bar.
     """
@@ -238,6 +242,7 @@ class CollectConfig:
     cae_trial_time: float = 6.0
     cae_objects: list[str] = field(default_factory=list)
     record_privileged: bool = True
+    wall_time_limit: float | None = 600.0
     workers: int = 1
     progress: bool = True
 

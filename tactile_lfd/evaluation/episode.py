@@ -11,7 +11,7 @@ import dm_env
 import numpy as np
 from omegaconf import DictConfig
 
-from tactile_lfd.demos.base import rollout
+from tactile_lfd.demos.base import WALL_TIME_LIMIT, WallTimeLimitError, rollout
 from tactile_lfd.demos.factory import control_dt
 from tactile_lfd.evaluation.agents import Agent
 from tactile_lfd.evaluation.protocols import EpisodeSpec
@@ -29,7 +29,8 @@ class EpisodeRecord:
         seed: Its seed.
         group: Its object or push direction, if the protocol groups episodes.
         outcome: The task's outcome (``success``, ``dropped``, ``out_of_workspace``,
-            ``timeout``, ``physics_diverged``) or, if something raised,
+            ``timeout``, ``physics_diverged``), ``wall_time_limit`` if it ran past
+            ``eval.wall_time_limit`` or, if something raised,
             ``"<ExceptionClass>: <message>"``.
         steps: Control steps taken.
         sim_time: Simulated seconds.
@@ -72,6 +73,8 @@ def video_path(spec: EpisodeSpec) -> Path:
 def run_episode(cfg: DictConfig, spec: EpisodeSpec, agent: Agent, run_dir: Path) -> EpisodeRecord:
     """Run ``spec`` with ``agent``; an exception ends the episode as a failure, never raises.
 
+    So does running past ``eval.wall_time_limit`` (outcome ``wall_time_limit``).
+
     Args:
         cfg: The composed config (``tactile``, ``robot``, ``eval.video``).
         spec: The episode.
@@ -100,8 +103,11 @@ def run_episode(cfg: DictConfig, spec: EpisodeSpec, agent: Agent, run_dir: Path)
                 video.add(env.physics, time_step.observation)
 
         agent.start_episode(spec.index)
-        rollout(env, agent, seed=spec.seed, on_step=on_step)
+        rollout(env, agent, seed=spec.seed, on_step=on_step,
+                wall_time_limit=cfg.eval.wall_time_limit)
         outcome = env.task.outcome.value
+    except WallTimeLimitError:
+        outcome = WALL_TIME_LIMIT
     except Exception as error:  # the evaluation goes on; the reason is the record's
         outcome = failure_reason(error)
     written = video.close() if video is not None else None

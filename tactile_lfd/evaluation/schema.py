@@ -112,6 +112,9 @@ class EvalConfig:
         torch_threads: Torch threads per worker.
         time_limit: Episode length, s; ``null``: the protocol's task's own (15 s, re-grasp
             20 s).
+        wall_time_limit: Wall-clock seconds one episode may run (checked between control
+            steps); one that runs longer ends as a failure, outcome ``wall_time_limit``,
+            and the evaluation goes on; ``null``: no limit.
         initial_pose: Randomisation of the object's initial pose (every protocol): the
             paper's range, +-2 cm and +-20 deg about the nominal pose.
         objects: The ``unseen_objects`` protocol's catalogue names, cycled over episodes.
@@ -128,6 +131,7 @@ class EvalConfig:
     start_method: StartMethod = StartMethod.spawn
     torch_threads: int = 1
     time_limit: float | None = None
+    wall_time_limit: float | None = 600.0
     initial_pose: InitialPoseConfig = field(default_factory=InitialPoseConfig)
     objects: list[str] = field(default_factory=lambda: list(UNSEEN_OBJECTS))
     pushes: PushTrialConfig = field(default_factory=PushTrialConfig)

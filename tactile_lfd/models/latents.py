@@ -18,6 +18,7 @@ from torch import nn
 
 from tactile_lfd.data.artifacts import cached_file
 from tactile_lfd.data.atomic import commit, temp_path
+from tactile_lfd.data.finite import NonFiniteError, require_finite
 from tactile_lfd.data.processed import ProcessedEpisode
 from tactile_lfd.models.cae import binary_input
 
@@ -81,6 +82,7 @@ def cached_latents(
     cache_dir: str | Path,
     dataset_key: str | None = None,
     batch_size: int = 256,
+    lock_timeout: float | None = None,
 ) -> tuple[list[np.ndarray], bool]:
     """:func:`encode_episodes`, read from or written to ``cache_dir`` (atomically, once).
 
@@ -90,9 +92,17 @@ def cached_latents(
         cache_dir: Folder of ``<encoder hash>-<dataset key>.npz`` files.
         dataset_key: Identifies the episodes; :func:`episodes_fingerprint` when ``None``.
         batch_size: Frames encoded at once.
+        lock_timeout: Seconds to wait for another process computing the same file
+            (``None``: for ever).
+
+    A cached file that holds a NaN or infinity is logged (naming it, the episode and the
+    first bad index) and computed again; latents computed non-finite are never written.
 
     Returns:
         The latents (as :func:`encode_episodes`) and whether they came from the cache.
+
+    Raises:
+        NonFiniteError: If the encoder gives a NaN or infinity (naming the episode).
     """
     key = dataset_key or episodes_fingerprint(episodes)
     path = Path(cache_dir) / f"{state_dict_hash(encoder)}-{key}.npz"
@@ -101,17 +111,27 @@ def cached_latents(
 
     def holds_these_episodes(path: Path) -> bool:
         with np.load(path) as stored:
-            return sorted(stored.files) == sorted(names)
+            if sorted(stored.files) != sorted(names):
+                return False
+            try:
+                for name in names:
+                    require_finite(stored[name], f"{path}: episode {name!r}")
+            except NonFiniteError as error:
+                log.warning("recomputing the latents: %s", error)
+                return False
+        return True
 
     def write(path: Path) -> None:
         computed.extend(encode_episodes(encoder, episodes, batch_size))
+        for name, latents in zip(names, computed, strict=True):
+            require_finite(latents, f"latents of episode {name!r} (encoder {path.stem})")
         tmp = temp_path(path)
         with open(tmp, "wb") as f:
             np.savez(f, **dict(zip(names, computed, strict=True)))
         commit(tmp, path)
         log.info("latents cached in %s", path)
 
-    if not cached_file(path, write, reusable=holds_these_episodes):
+    if not cached_file(path, write, reusable=holds_these_episodes, lock_timeout=lock_timeout):
         return computed, False
     log.info("latents from cache %s", path)
     with np.load(path) as stored:

@@ -17,11 +17,19 @@ from tactile_lfd.models.losses import BCLoss, bc_loss
 OptimizerFactory = Callable[[Iterable[torch.nn.Parameter]], torch.optim.Optimizer]
 
 
+class NonFiniteLossError(FloatingPointError):
+    """A training stage's loss became NaN or infinite: the stage stops there."""
+
+
 class StageModule(pl.LightningModule):
     """A module that trains ``net`` with ``optimizer`` and marks its checkpoints with its stage.
 
     The mark (``checkpoint["stage"]``) lets ``train.resume=<file>.ckpt`` find its stage.
     ``monitor`` is the validation metric that picks the best checkpoint.
+
+    Every loss goes through :meth:`finite` before it is logged or optimised: the first NaN
+    or infinity (training, validation or test) raises :class:`NonFiniteLossError`, so no
+    later step, epoch-end checkpoint or result is made from it.
     """
 
     stage: str
@@ -40,6 +48,27 @@ class StageModule(pl.LightningModule):
         """Record the stage in the checkpoint."""
         checkpoint["stage"] = self.stage
 
+    def finite(self, loss: torch.Tensor, part: str, batch_idx: int) -> torch.Tensor:
+        """``loss`` (a scalar) if it is finite.
+
+        Args:
+            loss: The batch's loss.
+            part: ``train``, ``val`` or ``test``.
+            batch_idx: The batch's index in its epoch.
+
+        Raises:
+            NonFiniteLossError: Naming the stage, the part, the optimiser step, the epoch
+                and the batch.
+        """
+        if not bool(torch.isfinite(loss.detach()).all()):
+            raise NonFiniteLossError(
+                f"stage {self.stage}: the {part} loss is {loss.item()} at step "
+                f"{self.global_step} (epoch {self.current_epoch}, batch {batch_idx}); "
+                "training stopped, nothing of it is saved as complete (a NaN in the data, "
+                "or a learning rate too high?)"
+            )
+        return loss
+
 
 class CAEModule(StageModule):
     """Trains a :class:`ConvAutoencoder` with the BCE reconstruction loss (equation 2).
@@ -54,14 +83,16 @@ class CAEModule(StageModule):
     def training_step(self, images: torch.Tensor, batch_idx: int) -> torch.Tensor:
         """BCE of one batch."""
         loss = F.binary_cross_entropy_with_logits(self.net(images), images)
+        loss = self.finite(loss, "train", batch_idx)
         self.log("train/loss", loss, prog_bar=True, batch_size=len(images))
         return loss
 
-    def _evaluate(self, images: torch.Tensor, part: str) -> None:
+    def _evaluate(self, images: torch.Tensor, part: str, batch_idx: int) -> None:
         logits = self.net(images)
         reconstruction = torch.sigmoid(logits.float())
+        loss = F.binary_cross_entropy_with_logits(logits, images)
         metrics = {
-            "loss": F.binary_cross_entropy_with_logits(logits, images),
+            "loss": self.finite(loss, part, batch_idx),
             "mse": F.mse_loss(reconstruction, images),
             "ssim": structural_similarity_index_measure(reconstruction, images, data_range=1.0),
         }
@@ -74,11 +105,11 @@ class CAEModule(StageModule):
 
     def validation_step(self, images: torch.Tensor, batch_idx: int) -> None:
         """Validation metrics of one batch."""
-        self._evaluate(images, "val")
+        self._evaluate(images, "val", batch_idx)
 
     def test_step(self, images: torch.Tensor, batch_idx: int) -> None:
         """Test metrics of one batch."""
-        self._evaluate(images, "test")
+        self._evaluate(images, "test", batch_idx)
 
 
 class BCModule(StageModule):
@@ -146,12 +177,12 @@ class BCModule(StageModule):
             predicted, target, self.net.action_norm, self.net.relative_norm, self.lambda_rel
         )
 
-    def _evaluate(self, batch: dict[str, torch.Tensor], part: str) -> None:
+    def _evaluate(self, batch: dict[str, torch.Tensor], part: str, batch_idx: int) -> None:
         predicted, target = self._predict(batch)
         loss = self._loss(predicted, target)
         self.log_dict(
             {
-                f"{part}/loss": loss.total,
+                f"{part}/loss": self.finite(loss.total, part, batch_idx),
                 f"{part}/loss_action": loss.action,
                 f"{part}/loss_relative": loss.relative,
                 f"{part}/loss_next": self._loss(predicted[:, :1], target[:, :1]).total,
@@ -164,13 +195,14 @@ class BCModule(StageModule):
     def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
         """Loss of one batch, its measured poses perturbed by the state noise."""
         loss = self._loss(*self._predict(self._perturbed(batch))).total
+        loss = self.finite(loss, "train", batch_idx)
         self.log("train/loss", loss, prog_bar=True, batch_size=len(batch["action"]))
         return loss
 
     def validation_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
         """Validation losses of one batch."""
-        self._evaluate(batch, "val")
+        self._evaluate(batch, "val", batch_idx)
 
     def test_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
         """Test losses of one batch."""
-        self._evaluate(batch, "test")
+        self._evaluate(batch, "test", batch_idx)

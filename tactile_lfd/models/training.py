@@ -204,6 +204,7 @@ def train_cae(
 
     Raises:
         ValueError: If the images' size is not ``cfg.encoder.net.input_size``.
+        NonFiniteLossError: At the first NaN or infinite loss (naming the stage and step).
     """
     pl.seed_everything(cfg.encoder.seed, workers=True)
     stage_dir = _stage_dir(run_dir, "cae")
@@ -260,6 +261,9 @@ def train_bc(
         ``None`` without a test split), ``test_loss_next`` (the next frame's),
         ``input_shape``, ``bottleneck_shape``, ``checkpoint`` (load it with
         :func:`load_policy`), ``latents_cached``, ``epochs``, ``global_step``.
+
+    Raises:
+        NonFiniteLossError: At the first NaN or infinite loss (naming the stage and step).
     """
     pl.seed_everything(cfg.seed, workers=True)
     stage_dir = _stage_dir(run_dir, "bc")
@@ -268,7 +272,8 @@ def train_bc(
     latents, cached = None, False
     if net.uses_tactile:
         latents, cached = cached_latents(
-            encoder, demos, cfg.train.latent_cache_dir, dataset_key, cfg.policy.encode_batch_size
+            encoder, demos, cfg.train.latent_cache_dir, dataset_key, cfg.policy.encode_batch_size,
+            cfg.data.lock_timeout,
         )
     datamodule = DemoDataModule(
         demos,

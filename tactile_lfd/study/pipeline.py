@@ -91,22 +91,41 @@ def _collect_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> d
     return collect_stage(cfg, run_dir)
 
 
+DATASETS = {"demos": "demo", "cae_trials": "cae_trial"}
+"""The preprocess stage's datasets (its results' keys) and the kind of their episodes."""
+
+
 def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
-    from tactile_lfd.data.layout import dataset_dirs
+    """Both datasets' episodes that the config names, processed (none named: ``None``)."""
+    from tactile_lfd.data.layout import dataset_dirs, dataset_names
     from tactile_lfd.data.preprocess import preprocess_dataset
     from tactile_lfd.data.processed import read_info
 
     out: dict[str, Any] = {"cached": True}
-    for kind, src in zip(("demos", "cae_trials"), dataset_dirs(cfg), strict=True):
-        path, cached = preprocess_dataset(src, cfg.preprocess, cfg.data.cache_dir)
-        out[kind] = {"path": str(path), "skipped": read_info(path).get("skipped", [])}
+    for (name, kind), src in zip(DATASETS.items(), dataset_dirs(cfg), strict=True):
+        names = dataset_names(cfg, kind)
+        if names == []:
+            out[name] = None
+            continue
+        path, cached = preprocess_dataset(src, cfg.preprocess, cfg.data.cache_dir, names,
+                                          cfg.data.lock_timeout)
+        out[name] = {"path": str(path), "skipped": read_info(path).get("skipped", [])}
         out["cached"] = out["cached"] and cached
     return out
 
 
-def _processed(results: dict[str, Any], stage: str, kind: str) -> Path:
-    """The processed dataset ``kind`` of this run (its file stem is its key)."""
-    return Path(_require(results, "preprocess", stage)[kind]["path"])
+def _processed(results: dict[str, Any], stage: str, name: str) -> Path:
+    """The processed dataset ``name`` of this run (its file stem is its key).
+
+    Raises:
+        ValueError: If the config names no episode of it (``data.num_cae_trials=0``).
+    """
+    processed = _require(results, "preprocess", stage)[name]
+    if processed is None:
+        count = "num_cae_trials" if name == "cae_trials" else "num_demos"
+        raise ValueError(f"stage {stage} needs {name}, but the config names none "
+                         f"(data.{count}=0)")
+    return Path(processed["path"])
 
 
 def _load(path: Path) -> list[Any]:
@@ -123,7 +142,7 @@ def _cached(
     from tactile_lfd.data.artifacts import cached_artifact, link_into
 
     artifact = cached_artifact(Path(cfg.data.cache_dir) / "stages", stage, payload, compute,
-                               files)
+                               files, cfg.data.lock_timeout)
     link_into(artifact, run_dir)
     return {**artifact.results, "key": artifact.key, "cached": artifact.cached}
 
@@ -150,8 +169,8 @@ def _resuming(cfg: DictConfig) -> DictConfig:
 def _train_cae_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.models.training import train_cae
 
-    paths = {kind: _processed(results, "train_cae", folder)
-             for kind, folder in (("cae_trial", "cae_trials"), ("demo", "demos"))}
+    paths = {kind: _processed(results, "train_cae", name)
+             for name, kind in DATASETS.items() if kind in cfg.encoder.kinds}
 
     def compute(folder: Path) -> dict[str, Any]:
         episodes = [e for kind in cfg.encoder.kinds for e in _load(paths[kind])]

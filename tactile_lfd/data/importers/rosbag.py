@@ -29,6 +29,7 @@ from rosbags.typesys import Stores, get_typestore
 from tactile_lfd.data.dataset import Dataset
 from tactile_lfd.data.episode import COMMAND, PROPRIO, TACTILE, EpisodeError, EpisodeMeta
 from tactile_lfd.data.episode_io import EpisodeWriter
+from tactile_lfd.data.finite import require_finite
 from tactile_lfd.data.importers.common import episode_name, join_arms, pose_from_quat, sorted_unique
 
 log = logging.getLogger(__name__)
@@ -68,7 +69,8 @@ def import_recording(bag: Path, dataset: Dataset, cfg: Any) -> Path:
 
     Raises:
         EpisodeError: Naming the bag and the problem (unreadable bag, missing topic,
-            unexpected message type or encoding, arms that do not overlap in time).
+            unexpected message type or encoding, a NaN or infinite pose, arms that do not
+            overlap in time).
     """
     name = episode_name(bag.stem if bag.is_file() else bag.name)
     typestore = get_typestore(Stores(cfg.typestore))
@@ -119,16 +121,24 @@ def _import(bag: Path, name: str, reader: AnyReader, dataset: Dataset, cfg: Any)
             if count:
                 log.warning("%s: %s: dropped %d out-of-order frames", bag, topics[key], count)
         for stream, arms in POSE_STREAMS.items():
-            left, right = (
-                sorted_unique(
-                    topics[k], np.array(poses[k][0]), pose_from_quat(np.stack(poses[k][1]))
-                )
-                for k in arms
-            )
+            left, right = (_pose_samples(topics[k], *poses[k]) for k in arms)
             writer.append(stream, *join_arms(stream, left, right))
         path = writer.commit()
     dataset.register(path)
     return path
+
+
+def _pose_samples(
+    topic: str, times: list[float], poses: list[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray]:
+    """One topic's ``(M,)`` sorted times and ``(M, 6)`` poses from its ``(7,)`` messages.
+
+    Raises:
+        NonFiniteError: If a message holds a NaN or infinity (naming the topic and message).
+    """
+    stacked = np.stack(poses)
+    require_finite(stacked, f"topic {topic} (message, [x, y, z, qx, qy, qz, qw])")
+    return sorted_unique(topic, np.array(times), pose_from_quat(stacked))
 
 
 def _check_topics(bag: Path, reader: AnyReader, topics: dict[str, str]) -> None:

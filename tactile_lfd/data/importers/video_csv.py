@@ -28,6 +28,7 @@ import numpy as np
 from tactile_lfd.data.dataset import Dataset
 from tactile_lfd.data.episode import COMMAND, PROPRIO, TACTILE, EpisodeError, EpisodeMeta
 from tactile_lfd.data.episode_io import EpisodeWriter
+from tactile_lfd.data.finite import first_non_finite
 from tactile_lfd.data.importers.common import episode_name, join_arms, pose_from_quat, sorted_unique
 
 POSES_CSV = "poses.csv"
@@ -61,8 +62,8 @@ def import_recording(folder: Path, dataset: Dataset, cfg: Any) -> Path:
         The episode file.
 
     Raises:
-        EpisodeError: Naming the file and the problem (missing file or column, unreadable
-            video, frame count differing from ``frames.csv``).
+        EpisodeError: Naming the file and the problem (missing file or column, a ``nan``
+            or infinite cell, unreadable video, frame count differing from ``frames.csv``).
     """
     table = _read_csv(folder / POSES_CSV, POSE_COLUMNS)
     videos = {side: _video_path(folder, side) for side in TACTILE}
@@ -100,7 +101,8 @@ def _read_csv(path: Path, required: tuple[str, ...]) -> dict[str, np.ndarray]:
     """Columns of a CSV file with a header row, by name: ``(N,)`` float64 each.
 
     Raises:
-        EpisodeError: If the file is missing, not numeric, or lacks a ``required`` column.
+        EpisodeError: If the file is missing, not numeric, lacks a ``required`` column, or
+            a cell is ``nan`` or infinite (naming its column and row).
     """
     if not path.is_file():
         raise EpisodeError(path, "file is missing")
@@ -115,6 +117,11 @@ def _read_csv(path: Path, required: tuple[str, ...]) -> dict[str, np.ndarray]:
     missing = [name for name in required if name not in header]
     if missing:
         raise EpisodeError(path, f"missing columns {missing}")
+    bad = first_non_finite(values)
+    if bad is not None:
+        row, column = bad
+        raise EpisodeError(path, f"column {header[column]!r}: non-finite value {values[bad]} "
+                                 f"in data row {row} (line {row + 2})")
     return dict(zip(header, values.T, strict=True))
 
 
