@@ -6,9 +6,11 @@ import json
 
 import numpy as np
 import pytest
+from omegaconf import open_dict
 
 from tactile_lfd.data.dataset import Dataset
 from tactile_lfd.data.episode_io import EpisodeFile
+from tactile_lfd.data.layout import dataset_dirs
 from tactile_lfd.data.preprocess import LABEL, preprocess_dataset
 from tactile_lfd.data.processed import load_processed
 from tactile_lfd.demos.collect import collect, episode_seed
@@ -112,3 +114,47 @@ def test_execution_noise_records_the_meant_commands_as_labels(compose_cfg, tmp_p
 def _preprocessed(compose_cfg, root):
     cfg = compose_cfg("preprocess.command_median_kernel=1", "preprocess.command_lead=0.016667")
     return preprocess_dataset(root / "demos", cfg.preprocess, root / "cache")[0]
+
+
+class FailsAtReset:
+    """A demonstrator that raises before its first action, as a broken one would."""
+
+    name = "fails_at_reset"
+
+    def __init__(self, tactile, control_dt):
+        pass
+
+    def reset(self, observation, seed):
+        raise RuntimeError("broken demonstrator")
+
+
+def test_a_failed_collection_leaves_no_empty_dataset_folders(compose_cfg, tmp_path):
+    cfg = compose_cfg(*SMALL, f"data.root={tmp_path}")
+    with open_dict(cfg):
+        cfg.demonstrator = {"_target_": f"{__name__}.FailsAtReset"}
+    with pytest.raises(RuntimeError, match="broken demonstrator"):
+        collect(cfg)
+    demos_dir, cae_dir = dataset_dirs(cfg)
+    assert not demos_dir.exists() and not cae_dir.exists()
+    assert sorted(p.name for p in demos_dir.parent.iterdir()) == [f"{demos_dir.name}.lock"]
+
+
+def test_a_try_past_its_wall_time_limit_is_a_failure_and_collection_goes_on(
+    compose_cfg, tmp_path
+):
+    cfg = compose_cfg(*SMALL, "data.num_demos=1", "data.num_cae_trials=1",
+                      "collect.demo_attempts=2", "collect.wall_time_limit=0.05")
+    out = collect(cfg, tmp_path)
+    assert (out["recorded"], out["demo_successes"], out["demo_attempts"]) == (2, 0, 2)
+    for path, outcome in ((tmp_path / "demos" / "demo_0000.h5", "failure"),
+                          (tmp_path / "cae_trials" / "cae_0000.h5", "unknown")):
+        with EpisodeFile(path) as f:
+            assert f.meta.outcome == outcome
+            assert f.meta.extra["task_outcome"] == "wall_time_limit"
+            assert 1 < f.meta.extra["num_steps"] < 60  # cut within the first simulated second
+
+
+def test_no_cae_trials_asked_for_leaves_no_cae_trials_folder(compose_cfg, tmp_path):
+    out = collect(compose_cfg(*SMALL, "data.num_demos=1", "data.num_cae_trials=0"), tmp_path)
+    assert out["cae_trials"] == 0 and not (tmp_path / "cae_trials").exists()
+    assert _names(tmp_path / "demos") == ["demo_0000"]

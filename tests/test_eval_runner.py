@@ -6,6 +6,7 @@ workers as the scripted expert is): one holds the home pose, one raises on even 
 
 import dataclasses
 import json
+import time
 
 import cv2
 import numpy as np
@@ -56,6 +57,21 @@ class FailsOnEvenSeeds(HoldPose):
         self.steps += 1
         if self.seed % 2 == 0 and self.steps == 3:
             raise RuntimeError(f"lost at step {self.steps}")
+        return self.pose
+
+
+class RunsAwayOnOddSeeds(HoldPose):
+    """Holds the pose, but takes 0.2 s of wall-clock time per step on odd seeds."""
+
+    name = "runs_away_on_odd_seeds"
+
+    def reset(self, observation, seed):
+        super().reset(observation, seed)
+        self.slow = seed % 2 == 1
+
+    def __call__(self, observation):
+        if self.slow:
+            time.sleep(0.2)
         return self.pose
 
 
@@ -158,3 +174,19 @@ def test_evaluate_stage_finds_the_runs_checkpoints(tiny_cfg, tmp_path, save_stag
     results = save_stage_checkpoints(policy, tmp_path, optimizer)
     entry = evaluate_stage(cfg, tmp_path, results)["regrasp"]
     assert entry["episodes"] == 1 and entry["agent"] == "policy"
+
+
+def test_an_episode_past_its_wall_time_limit_is_a_failure_and_the_evaluation_goes_on(
+    tiny_cfg, tmp_path
+):
+    cfg = tiny_cfg("eval.protocols=[initial_pose]", "eval.episodes=4", "eval.workers=1",
+                   "eval.video.per_protocol=0", "eval.wall_time_limit=1.0",
+                   agent=RunsAwayOnOddSeeds)
+    seeds = [spec.seed for spec in plan(cfg)]
+    runaways = sum(s % 2 == 1 for s in seeds)
+    assert 0 < runaways < 4
+    entry = evaluate(cfg, None, tmp_path)["initial_pose"]
+    assert entry["failures"] == {"wall_time_limit": runaways, "timeout": 4 - runaways}
+    records = json.loads((tmp_path / "eval" / "episodes.json").read_text())
+    for seed, record in zip(seeds, records, strict=True):  # 0.25 s at 60 Hz: 15 steps
+        assert record["steps"] == 15 or (seed % 2 and record["steps"] <= 5)  # 0.2 s a step
