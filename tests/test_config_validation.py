@@ -34,6 +34,7 @@ BAD = [
     "eval.episodes=0", "eval.workers=-2", "eval.workers=0", "eval.seed=-1",
     "eval.torch_threads=0", "eval.pushes.count=-1", "eval.pushes.duration=0",
     "eval.video.stride=0", "eval.initial_pose.position_range=-0.01",
+    "data.lock_timeout=0", "eval.wall_time_limit=-1", "collect.wall_time_limit=0",
     # fractions, filters, sizes, names
     "policy.split.val_fraction=1.5", "policy.split.test_fraction=-0.1",
     "encoder.split.val_fraction=1.0", "preprocess.image_median_kernel=2",

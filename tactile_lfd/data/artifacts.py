@@ -22,7 +22,9 @@ Safety: a file lock (``<key>.lock``) serialises jobs that need the same artifact
 across processes of a parallel launcher: the second waits, then reuses. An artifact is
 complete only once its ``artifact.json`` exists (written atomically, last); a folder without
 it is an interrupted computation, which the next job continues in place (Lightning's
-``last.ckpt`` resumes training there).
+``last.ckpt`` resumes training there); a computation that failed before writing any file
+leaves no folder. The lock names its holder and a waiter gives up after
+``data.lock_timeout`` seconds (:mod:`tactile_lfd.data.locks`).
 
 Files the results name (a training stage's ``checkpoint``) are recorded relative to the
 artifact's folder, with their SHA-256, so a copied or moved cache reads its own files.

@@ -20,7 +20,10 @@ Resuming: an episode already in the folder's manifest is skipped if it was recor
 the same settings (the fingerprint, stored in its ``extra``); one recorded with other
 settings, or whose file is missing or unreadable, is recorded again. An interrupted
 collection thus continues where it stopped (episode files are atomic: a partial one never
-appears).
+appears). A keyed folder left without an episode (a collection that failed before its
+first, or ``data.num_cae_trials=0``) is removed. A try that runs past
+``collect.wall_time_limit`` seconds of wall-clock time ends as a failed try, recorded with
+``task_outcome: wall_time_limit``, and collection goes on.
 """
 
 from __future__ import annotations
