@@ -148,8 +148,9 @@ def preprocess_dataset(
     bad = list(scan.errors)
     files = scan.files
     if names is not None:
-        files = [p for p in scan.files if scan.names[p] in set(names)]
-        bad = [err for err in bad if err.path.stem in set(names)]
+        wanted = set(names)
+        files = [p for p in scan.files if scan.names[p] in wanted]
+        bad = [err for err in bad if err.path.stem in wanted]
         found = {scan.names[p] for p in files} | {err.path.stem for err in bad}
         bad += [EpisodeError(src_dir / f"{n}{SUFFIX}", "named by the config but not in the "
                              "folder") for n in names if n not in found]
