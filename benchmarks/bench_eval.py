@@ -35,7 +35,6 @@ from omegaconf import DictConfig  # noqa: E402
 
 from tactile_lfd.config import compose  # noqa: E402
 from tactile_lfd.evaluation.runner import evaluate  # noqa: E402
-from tactile_lfd.models.factory import fresh_policy  # noqa: E402
 from tactile_lfd.models.policy import Policy  # noqa: E402
 from tactile_lfd.sim import make_env  # noqa: E402
 from tactile_lfd.tactile.features import TactileFeatures  # noqa: E402
@@ -46,7 +45,7 @@ FRAME_MS = 1000.0 / 60.0
 def holding_policy(cfg: DictConfig) -> Policy:
     """A fresh policy whose outputs stay within a few micrometres of the home pose."""
     torch.manual_seed(0)
-    policy = fresh_policy(cfg)
+    policy = Policy.from_config(cfg)
     policy.net.action_norm.mean.copy_(torch.tensor(list(cfg.robot.home_pose)))
     policy.net.action_norm.std.fill_(1e-6)
     return policy

@@ -32,8 +32,8 @@ from omegaconf import DictConfig
 from torch.utils.data import DataLoader
 
 from tactile_lfd.config import compose
+from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.datamodules import EpochShuffle, StateActionPairs, TactileFrames
-from tactile_lfd.models.factory import build_bc_net
 from tactile_lfd.models.modules import BCModule, CAEModule, StageModule
 from tactile_lfd.testing.toy_data import toy_episodes
 

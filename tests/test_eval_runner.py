@@ -18,7 +18,7 @@ from tactile_lfd.evaluation.agents import ExpertAgent
 from tactile_lfd.evaluation.episode import run_episode
 from tactile_lfd.evaluation.protocols import plan
 from tactile_lfd.evaluation.runner import evaluate, evaluate_stage
-from tactile_lfd.models.factory import fresh_policy, save_policy
+from tactile_lfd.models.policy import Policy
 
 pytestmark = pytest.mark.e2e  # closed-loop episodes in worker processes
 
@@ -80,11 +80,11 @@ def test_one_and_two_workers_give_identical_results(tiny_cfg, tmp_path):
     cfg = tiny_cfg("eval.protocols=[initial_pose,unseen_objects]", "eval.episodes=2",
                    "eval.video.per_protocol=1")
     torch.manual_seed(0)
-    policy = fresh_policy(cfg)
+    policy = Policy.from_config(cfg)
     # untrained, but its outputs are millimetres about the home pose: episodes run their course
     policy.net.action_norm.mean.copy_(torch.tensor(list(cfg.robot.home_pose)))
     policy.net.action_norm.std.fill_(1e-3)
-    weights = save_policy(policy, tmp_path / "policy.pt")
+    weights = policy.save(tmp_path / "policy.pt")
     runs = {}
     for workers in (1, 2):
         cfg.eval.workers = workers
@@ -153,7 +153,7 @@ def test_evaluate_stage_finds_the_runs_checkpoints(tiny_cfg, tmp_path, save_stag
                    "eval.video.per_protocol=0")
     with pytest.raises(FileNotFoundError, match="train_cae"):
         evaluate_stage(cfg, tmp_path, {})
-    policy = fresh_policy(cfg)
+    policy = Policy.from_config(cfg)
     optimizer = instantiate(cfg.encoder.optimizer)
     results = save_stage_checkpoints(policy, tmp_path, optimizer)
     entry = evaluate_stage(cfg, tmp_path, results)["regrasp"]

@@ -11,11 +11,10 @@ from tactile_lfd.models.checkpoints import CheckpointError, load_checkpoint
 from tactile_lfd.models.factory import (
     StageCheckpoints,
     build_policy,
-    fresh_policy,
     load_encoder,
     load_policy,
-    save_policy,
 )
+from tactile_lfd.models.policy import Policy
 from tactile_lfd.models.training import resume_checkpoint, train_cae
 from tactile_lfd.testing.toy_data import toy_episodes
 
@@ -30,7 +29,8 @@ def checkpoints(compose_cfg, tmp_path, save_stage_checkpoints, write_code_runnin
     of ``train.resume`` finds it.
     """
     cfg = compose_cfg(*SMALL)
-    good = save_stage_checkpoints(fresh_policy(cfg), tmp_path, instantiate(cfg.encoder.optimizer))
+    policy = Policy.from_config(cfg)
+    good = save_stage_checkpoints(policy, tmp_path, instantiate(cfg.encoder.optimizer))
     marker = tmp_path / "MARKER"
     crafted = write_code_running_checkpoint(
         tmp_path / "run" / "cae" / "checkpoints" / "last.ckpt", marker,
@@ -105,6 +105,6 @@ def test_real_checkpoints_still_load(checkpoints, tmp_path):
     cfg, good, _, _ = checkpoints
     policy = build_policy(cfg, StageCheckpoints(good["cae"]["checkpoint"],
                                                 good["bc"]["checkpoint"]))
-    assert build_policy(cfg, save_policy(policy, tmp_path / "policy.pt")) is not None
+    assert build_policy(cfg, policy.save(tmp_path / "policy.pt")) is not None
     assert resume_checkpoint(good["cae"]["checkpoint"], "cae", tmp_path) == str(
         good["cae"]["checkpoint"])

@@ -9,7 +9,7 @@ import torch
 from hydra.errors import ConfigCompositionException, MissingConfigException
 from hydra.utils import instantiate
 
-from tactile_lfd.models.factory import build_bc_net
+from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.training import build_loggers
 
 torch.set_num_threads(1)

@@ -7,13 +7,13 @@ from hydra.errors import ConfigCompositionException
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
+from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.datamodules import (
     DemoDataModule,
     action_chunks,
     heldout_split,
     split_by_episode,
 )
-from tactile_lfd.models.factory import build_bc_net
 from tactile_lfd.models.latents import encode_episodes
 from tactile_lfd.models.policy import Policy
 from tactile_lfd.models.schema import SplitConfig

@@ -5,8 +5,8 @@ import torch
 from hydra.utils import instantiate
 from torch import nn
 
+from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.cae import ConvAutoencoder
-from tactile_lfd.models.factory import build_bc_net
 from tactile_lfd.models.fusion import FlattenFusion, ProprioFusion, TileFusion
 from tactile_lfd.models.heads import ConvFCNHead, FCNHead
 from tactile_lfd.models.layers import halvings

@@ -7,11 +7,14 @@ import pytest
 import torch
 from hydra.utils import instantiate
 
+from tactile_lfd.models.bc_net import build_bc_net
+from tactile_lfd.models.cae import ConvAutoencoder
 from tactile_lfd.models.checkpoints import load_checkpoint
-from tactile_lfd.models.factory import build_bc_net, load_encoder
+from tactile_lfd.models.factory import load_encoder, load_policy
 from tactile_lfd.models.figures import image_grid, log_image
 from tactile_lfd.models.losses import bc_loss
 from tactile_lfd.models.modules import BCModule, CAEModule
+from tactile_lfd.models.policy import Policy
 from tactile_lfd.models.training import resume_checkpoint, train_bc, train_cae
 from tactile_lfd.testing.toy_data import toy_episodes
 
@@ -257,3 +260,25 @@ def test_bc_keeps_the_checkpoint_of_the_monitored_loss(tiny_cfg, episodes, tmp_p
     per_epoch = {int(r["epoch"]): float(r[monitor]) for r in rows[:4]}  # then the final val
     best_epoch = min(per_epoch, key=per_epoch.get)
     assert results["checkpoint"].endswith(f"best-{best_epoch:03d}.ckpt")
+
+
+def test_trained_checkpoints_load_without_a_config(tiny_cfg, episodes, tmp_path):
+    """``bc/policy.pt`` and the CAE's checkpoint rebuild the trained networks on their own."""
+    cfg = tiny_cfg()
+    cae = train_cae(cfg, episodes, tmp_path)
+    encoder = ConvAutoencoder.from_checkpoint(cae["checkpoint"])
+    demo = next(e for e in episodes if e.kind == "demo")
+    images = torch.as_tensor(demo.tactile[:4, :1]).float()
+    torch.testing.assert_close(
+        encoder.encode(images), load_encoder(cfg, cae["checkpoint"]).encode(images)
+    )
+    bc = train_bc(cfg, episodes, encoder, tmp_path)
+    assert bc["policy"] == str(tmp_path / "bc" / "policy.pt")
+    expected = load_policy(cfg, encoder, bc["checkpoint"])
+    loaded = Policy.from_checkpoint(bc["policy"])
+    rng = np.random.default_rng(0)
+    for policy in (expected, loaded):
+        policy.reset()
+    for step in range(3):
+        inputs = (*demo.tactile[step], rng.uniform(0.5, 1, 2), rng.normal(size=12))
+        np.testing.assert_array_equal(loaded.act(*inputs), expected.act(*inputs))

@@ -9,8 +9,8 @@ from hydra.utils import instantiate
 
 from tactile_lfd.data.atomic import write_json_atomic
 from tactile_lfd.evaluation.protocols import plan
-from tactile_lfd.models.factory import fresh_policy
 from tactile_lfd.models.normalizer import Normalizer
+from tactile_lfd.models.policy import Policy
 from tactile_lfd.report.writer import write_report
 from tactile_lfd.saliency.attribution import (
     attribute,
@@ -66,7 +66,7 @@ def test_gradient_x_input_of_a_linear_network_is_its_contributions():
 def test_attribution_of_the_real_network_matches_one_backward_pass_per_output(compose_cfg):
     cfg = compose_cfg(*TINY)
     torch.manual_seed(0)
-    net = fresh_policy(cfg).net
+    net = Policy.from_config(cfg).net
     norms = bc_normalizers(net)
     inputs = {"latents": torch.randn(1, 2, *net.latent_shape), "ssim": torch.rand(1, 2),
               "proprio": torch.randn(1, 12)}
@@ -85,7 +85,7 @@ def test_attribution_of_the_real_network_matches_one_backward_pass_per_output(co
 def test_only_the_first_frame_of_a_chunk_is_attributed(compose_cfg):
     cfg = compose_cfg(*TINY)
     torch.manual_seed(0)
-    net = fresh_policy(cfg).net.eval()
+    net = Policy.from_config(cfg).net.eval()
     inputs = {"latents": torch.randn(1, 2, *net.latent_shape), "ssim": torch.rand(1, 2),
               "proprio": torch.randn(1, 12)}
     first = executed_outputs(net)
@@ -130,7 +130,7 @@ def test_saliency_stage_on_a_policy_rollout_writes_figure_arrays_and_report(
     with pytest.raises(FileNotFoundError, match="train_cae"):
         run_stages(cfg, tmp_path)
     torch.manual_seed(0)
-    policy = fresh_policy(cfg)
+    policy = Policy.from_config(cfg)
     # untrained, but its outputs are millimetres about the home pose: the episode runs its course
     policy.net.action_norm.mean.copy_(torch.tensor(list(cfg.robot.home_pose)))
     policy.net.action_norm.std.fill_(1e-3)

@@ -125,7 +125,7 @@ def evaluate_records(
         cfg: The composed config (``eval``, ``task``, ``tactile``, ``robot``,
             ``preprocess``, the model groups, ``demonstrator``).
         policy_or_ckpt: The learned policy: a :class:`Policy`, its state dict, a file
-            :func:`~tactile_lfd.models.factory.save_policy` wrote, or
+            :meth:`~tactile_lfd.models.policy.Policy.save` wrote, or
             :class:`~tactile_lfd.models.factory.StageCheckpoints`; ignored (may be
             ``None``) for the other agents (``expert``, ``replay``, ``mean_replay``).
         run_dir: The run directory (``eval/episodes.json``, ``eval/videos/``).

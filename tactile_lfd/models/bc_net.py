@@ -28,6 +28,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import torch
+from hydra.utils import instantiate
+from omegaconf import DictConfig
 from torch import nn
 
 from tactile_lfd.models.losses import relative_position
@@ -151,3 +153,21 @@ class BCNet(nn.Module):
         if self.uses_tactile:
             latents, ssim = self.latent_norm(latents), self.ssim_norm(ssim)
         return self.head(self.fusion(latents, ssim, self.proprio_norm(proprio)))
+
+
+def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
+    """The BC network of ``cfg.fusion`` and ``cfg.policy`` (normalisers unfitted).
+
+    Args:
+        cfg: A config with ``fusion.module`` and ``policy.{head, target, step_fraction,
+            chunk}`` (the composed config, or the sections a saved policy holds).
+        latent_shape: ``(C, L, L)`` of one sensor's latent maps.
+    """
+    return BCNet(
+        instantiate(cfg.fusion.module),
+        instantiate(cfg.policy.head, _partial_=True),
+        latent_shape,
+        str(cfg.policy.target),
+        cfg.policy.step_fraction,
+        cfg.policy.chunk,
+    )

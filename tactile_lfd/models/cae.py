@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import torch
+from hydra.utils import instantiate
 from torch import nn
 
+from tactile_lfd.models.checkpoints import checked_config, load_checkpoint, net_weights
 from tactile_lfd.models.layers import conv_stack, halvings
 
 
@@ -38,6 +41,29 @@ class ConvAutoencoder(nn.Module):
         self.latent_shape = (channels[-1], latent_size, latent_size)
         self.encoder = conv_stack(1, channels, stages)
         self.decoder = conv_stack(channels[-1], [*channels[-2::-1], 1], stages, upsample=True)
+
+    @classmethod
+    def from_checkpoint(cls, path: str | Path) -> ConvAutoencoder:
+        """The trained encoder of a ``train_cae`` checkpoint, without a composed config.
+
+        The checkpoint holds its ``encoder.net`` section (``config``), so it describes
+        itself; read with :func:`~tactile_lfd.models.checkpoints.load_checkpoint`.
+
+        Args:
+            path: A ``train_cae`` checkpoint (``cae/checkpoints/*.ckpt``).
+
+        Returns:
+            The encoder, in evaluation mode.
+
+        Raises:
+            CheckpointError: If the file would run code, is damaged, holds no config or
+                names a class that is not a :class:`ConvAutoencoder`.
+        """
+        contents = load_checkpoint(path)
+        config = checked_config(contents, path, (ConvAutoencoder,))
+        net = instantiate(config.encoder.net)
+        net.load_state_dict(net_weights(contents))
+        return net.eval()
 
     def encode(self, images: torch.Tensor) -> torch.Tensor:
         """Latent maps of ``images`` ``(B, 1, S, S)`` in ``[0, 1]``: ``(B, C, L, L)``."""

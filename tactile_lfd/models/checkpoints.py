@@ -9,15 +9,29 @@ checkpoint path) is given ``weights_only=True`` for the same reason
 (:mod:`tactile_lfd.models.training`). The checkpoints Lightning 2.6 writes for this
 project's modules (weights, optimizer and loop states, the checkpoint callbacks' states,
 the ``stage`` mark) hold nothing else, so no type is allowed beyond torch's defaults.
+
+Self-describing checkpoints (a CAE stage checkpoint, a saved
+:class:`~tactile_lfd.models.policy.Policy`) also hold the resolved config sections that
+build their networks, as plain containers (:func:`plain_config`). Building from them
+instantiates the classes their ``_target_`` entries name, so :func:`checked_config` first
+refuses any target that is not a network class of :mod:`tactile_lfd.models` (an
+``os.system`` there would otherwise run as surely as in a pickle).
 """
 
 from __future__ import annotations
 
 import pickle
+import re
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 import torch
+from hydra.utils import get_class
+from omegaconf import DictConfig, OmegaConf
+
+_MODEL_CLASS = re.compile(r"tactile_lfd\.models\.[a-z_]+\.[A-Za-z_]+")
+"""The only form of ``_target_`` a checkpoint's config may hold: a class of a models module."""
 
 
 class CheckpointError(ValueError):
@@ -60,3 +74,70 @@ def _unsafe_reason(error: pickle.UnpicklingError) -> str:
     """The line of torch's refusal that names what the pickle asked for."""
     lines = [line for line in str(error).splitlines() if "GLOBAL" in line]
     return " ".join(lines) or str(error).splitlines()[0]
+
+
+def plain_config(node: DictConfig) -> dict[str, Any]:
+    """``node`` resolved to plain containers (enums as their names): what a checkpoint holds."""
+    return OmegaConf.to_container(node, resolve=True, enum_to_str=True)  # type: ignore[return-value]
+
+
+def _targets(node: Any) -> Iterator[Any]:
+    """Every ``_target_`` value in the nested mappings and lists of ``node``."""
+    if isinstance(node, Mapping):
+        if "_target_" in node:
+            yield node["_target_"]
+        for value in node.values():
+            yield from _targets(value)
+    elif isinstance(node, list):
+        for value in node:
+            yield from _targets(value)
+
+
+def checked_config(
+    contents: Mapping[str, Any], path: str | Path, allowed: tuple[type, ...]
+) -> DictConfig:
+    """The config a self-describing checkpoint holds, its targets checked before any is built.
+
+    Args:
+        contents: What :func:`load_checkpoint` read.
+        path: The checkpoint's path (for messages).
+        allowed: The base classes a ``_target_`` may name (say ``nn.Module``).
+
+    Returns:
+        ``contents["config"]`` as a ``DictConfig``.
+
+    Raises:
+        CheckpointError: If the checkpoint holds no config, or a ``_target_`` is not a class
+            ``tactile_lfd.models.<module>.<Class>`` derived from one of ``allowed``.
+    """
+    config = contents.get("config")
+    if not isinstance(config, Mapping):
+        raise CheckpointError(
+            f"checkpoint {path} holds no config (written before checkpoints described "
+            "themselves, or not by this project): build it from a composed config instead"
+        )
+    for target in _targets(config):
+        if not isinstance(target, str) or not _MODEL_CLASS.fullmatch(target):
+            raise CheckpointError(f"checkpoint {path} refused: its config names {target!r}, "
+                                  "not a class of tactile_lfd.models")
+        try:
+            cls = get_class(target)
+        except Exception as error:  # hydra raises ImportError, ValueError, AttributeError
+            raise CheckpointError(f"checkpoint {path}: {target!r} is not a class") from error
+        if not issubclass(cls, allowed):
+            raise CheckpointError(f"checkpoint {path} refused: {target!r} is not one of "
+                                  f"{[c.__name__ for c in allowed]}")
+    return OmegaConf.create(dict(config))
+
+
+def net_weights(contents: Mapping[str, Any]) -> dict[str, torch.Tensor]:
+    """The ``net`` of a training stage's checkpoint: its state dict without the ``net.`` prefix.
+
+    Raises:
+        CheckpointError: If ``contents`` has no ``state_dict`` (not a stage checkpoint).
+    """
+    if not isinstance(contents.get("state_dict"), Mapping):
+        raise CheckpointError("not a training stage's checkpoint: it has no state_dict")
+    prefix = "net."
+    return {key[len(prefix):]: value for key, value in contents["state_dict"].items()
+            if key.startswith(prefix)}

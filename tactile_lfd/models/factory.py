@@ -1,21 +1,21 @@
 """Building and loading the policy for inference: networks from config, weights from files.
 
-The one place that turns config and weights into networks outside training
-(:mod:`tactile_lfd.models.training` keeps Lightning's fitting):
+The one place that turns a composed config and weights into networks outside training
+(:mod:`tactile_lfd.models.training` keeps Lightning's fitting; a policy of its own saved
+config is :meth:`~tactile_lfd.models.policy.Policy.from_checkpoint`):
 
-- :func:`build_bc_net`, :func:`assemble_policy`, :func:`fresh_policy`: networks of ``cfg``;
 - :func:`load_encoder`, :func:`load_policy`: from the ``train_cae``/``train_bc`` checkpoints;
 - the policy as picklable weights, for worker processes that never receive a live torch
   module (:func:`portable_weights`): a state dict of
   :class:`~tactile_lfd.models.policy.Policy` (``Mapping[str, Tensor]``), the path of a file
-  :func:`save_policy` wrote (that state dict, ``torch.save``), or :class:`StageCheckpoints`
+  :meth:`~tactile_lfd.models.policy.Policy.save` wrote, or :class:`StageCheckpoints`
   (a run's ``cae.checkpoint`` and ``bc.checkpoint``); :func:`build_policy` rebuilds the
   policy from ``cfg`` and loads them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,27 +23,10 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from tactile_lfd.models.bc_net import BCNet
+from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.cae import ConvAutoencoder
-from tactile_lfd.models.checkpoints import load_checkpoint
-from tactile_lfd.models.modules import BCModule, CAEModule, StageModule
-from tactile_lfd.models.policy import Policy
-
-
-def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
-    """The BC network of ``cfg.fusion`` and ``cfg.policy.head`` (normalisers unfitted)."""
-    return BCNet(
-        instantiate(cfg.fusion.module),
-        instantiate(cfg.policy.head, _partial_=True),
-        latent_shape,
-        str(cfg.policy.target),
-        cfg.policy.step_fraction,
-        cfg.policy.chunk,
-    )
-
-
-def _load_weights(module: StageModule, checkpoint: str | Path) -> None:
-    module.load_state_dict(load_checkpoint(checkpoint)["state_dict"])
+from tactile_lfd.models.checkpoints import load_checkpoint, net_weights
+from tactile_lfd.models.policy import Policy, read_policy_file
 
 
 def load_encoder(cfg: DictConfig, checkpoint: str | Path) -> ConvAutoencoder:
@@ -53,9 +36,9 @@ def load_encoder(cfg: DictConfig, checkpoint: str | Path) -> ConvAutoencoder:
         CheckpointError: If the checkpoint would run code or is damaged
             (:func:`~tactile_lfd.models.checkpoints.load_checkpoint`).
     """
-    module = CAEModule(instantiate(cfg.encoder.net), instantiate(cfg.encoder.optimizer))
-    _load_weights(module, checkpoint)
-    return module.net.eval()
+    net = instantiate(cfg.encoder.net)
+    net.load_state_dict(net_weights(load_checkpoint(checkpoint)))
+    return net.eval()
 
 
 def load_policy(cfg: DictConfig, encoder: ConvAutoencoder, checkpoint: str | Path) -> Policy:
@@ -64,18 +47,9 @@ def load_policy(cfg: DictConfig, encoder: ConvAutoencoder, checkpoint: str | Pat
     Raises:
         CheckpointError: As :func:`load_encoder`.
     """
-    module = BCModule(
-        build_bc_net(cfg, encoder.latent_shape),
-        instantiate(cfg.policy.optimizer),
-        cfg.policy.lambda_rel,
-    )
-    _load_weights(module, checkpoint)
-    return assemble_policy(cfg, encoder, module.net)
-
-
-def assemble_policy(cfg: DictConfig, encoder: ConvAutoencoder, net: BCNet) -> Policy:
-    """The :class:`Policy` of ``encoder``, ``net`` and ``cfg.policy``'s stream and ensemble."""
-    return Policy(encoder, net, instantiate(cfg.policy.tactile), cfg.policy.ensemble_decay)
+    net = build_bc_net(cfg, encoder.latent_shape)
+    net.load_state_dict(net_weights(load_checkpoint(checkpoint)))
+    return Policy.from_config(cfg, encoder, net)
 
 
 @dataclass(frozen=True)
@@ -94,24 +68,7 @@ def portable_weights(policy_or_ckpt: Policy | PolicyWeights) -> PolicyWeights:
 
     A :class:`Policy` becomes its state dict on the CPU; anything else is returned as is.
     """
-    if isinstance(policy_or_ckpt, torch.nn.Module):
-        return {key: value.detach().cpu() for key, value in policy_or_ckpt.state_dict().items()}
-    return policy_or_ckpt
-
-
-def fresh_policy(cfg: DictConfig) -> Policy:
-    """An untrained :class:`Policy` of ``cfg.encoder``, ``fusion``, ``policy`` (identity norms)."""
-    encoder = instantiate(cfg.encoder.net)
-    net = build_bc_net(cfg, encoder.latent_shape)
-    return assemble_policy(cfg, encoder.eval(), net)
-
-
-def save_policy(policy: Policy, path: str | Path) -> Path:
-    """Write ``policy``'s state dict to ``path`` (a file :func:`build_policy` reads)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    torch.save(portable_weights(policy), path)
-    return path
+    return policy_or_ckpt.cpu_state_dict() if isinstance(policy_or_ckpt, Policy) else policy_or_ckpt
 
 
 def build_policy(cfg: DictConfig, weights: PolicyWeights) -> Policy:
@@ -120,12 +77,13 @@ def build_policy(cfg: DictConfig, weights: PolicyWeights) -> Policy:
     Raises:
         RuntimeError: If the weights do not fit the configured networks (torch's message
             names the keys).
-        CheckpointError: If a file of ``weights`` would run code or is damaged.
+        CheckpointError: If a file of ``weights`` would run code, is damaged or is not
+            what it should be.
     """
     if isinstance(weights, StageCheckpoints):
         return load_policy(cfg, load_encoder(cfg, weights.encoder), weights.bc).eval()
     if isinstance(weights, str | Path):
-        weights = load_checkpoint(weights)
-    policy = fresh_policy(cfg)
+        weights = read_policy_file(weights)["state_dict"]
+    policy = Policy.from_config(cfg)
     policy.load_state_dict(weights)
     return policy.eval()

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import pytorch_lightning as pl
@@ -22,23 +22,37 @@ class StageModule(pl.LightningModule):
 
     The mark (``checkpoint["stage"]``) lets ``train.resume=<file>.ckpt`` find its stage.
     ``monitor`` is the validation metric that picks the best checkpoint.
+
+    Args:
+        net: The network trained.
+        optimizer: Partial optimizer.
+        config: Plain config sections that build ``net``, saved as ``checkpoint["config"]``
+            so that the checkpoint describes itself (``ConvAutoencoder.from_checkpoint``).
     """
 
     stage: str
     monitor = "val/loss"
 
-    def __init__(self, net: torch.nn.Module, optimizer: OptimizerFactory) -> None:
+    def __init__(
+        self,
+        net: torch.nn.Module,
+        optimizer: OptimizerFactory,
+        config: Mapping[str, Any] | None = None,
+    ) -> None:
         super().__init__()
         self.net = net
         self.optimizer_factory = optimizer
+        self.config = config
 
     def configure_optimizers(self) -> torch.optim.Optimizer:
         """The configured optimizer over all parameters."""
         return self.optimizer_factory(self.parameters())
 
     def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:
-        """Record the stage in the checkpoint."""
+        """Record the stage (and the config, if given) in the checkpoint."""
         checkpoint["stage"] = self.stage
+        if self.config is not None:
+            checkpoint["config"] = dict(self.config)
 
 
 class CAEModule(StageModule):

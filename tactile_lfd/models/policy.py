@@ -3,14 +3,51 @@
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
+from hydra.utils import instantiate
+from omegaconf import DictConfig
 from torch import nn
 
-from tactile_lfd.models.bc_net import BCNet
-from tactile_lfd.models.cae import binary_input
+from tactile_lfd.models.bc_net import BCNet, build_bc_net
+from tactile_lfd.models.cae import ConvAutoencoder, binary_input
+from tactile_lfd.models.checkpoints import (
+    CheckpointError,
+    checked_config,
+    load_checkpoint,
+    plain_config,
+)
 from tactile_lfd.models.tactile_stream import LiveTactile
+
+POLICY_FORMAT = "tactile_lfd.policy/1"
+"""The mark of a file :meth:`Policy.save` wrote (``{"format", "config", "state_dict"}``)."""
+
+CONFIG_SECTIONS = {
+    "encoder": ("net",),
+    "fusion": ("module",),
+    "policy": ("head", "tactile", "target", "step_fraction", "chunk", "ensemble_decay"),
+    "preprocess": None,
+}
+"""What a saved policy holds of the config: per group its keys (``None``: all of it).
+
+The networks are built from ``encoder``, ``fusion`` and ``policy``; ``preprocess`` is how
+raw TacTip frames become the binary images and SSIM that :meth:`Policy.act` takes (held for
+the user who runs the policy on raw frames, e.g.
+``TactileFeatures.from_config(policy.config["preprocess"])``).
+"""
+
+
+def policy_config(cfg: DictConfig) -> dict[str, Any]:
+    """The sections of :data:`CONFIG_SECTIONS` of ``cfg``, resolved, as plain containers."""
+    out: dict[str, Any] = {}
+    for group, keys in CONFIG_SECTIONS.items():
+        section = plain_config(cfg[group])
+        out[group] = section if keys is None else {key: section[key] for key in keys}
+    return out
 
 
 class Policy(nn.Module):
@@ -31,16 +68,83 @@ class Policy(nn.Module):
         net: The trained BC network.
         tactile: The tactile stream the network was trained with.
         ensemble_decay: The ensemble's weight exponent per step of age.
+        config: The plain config sections that build this policy (:func:`policy_config`),
+            saved with its weights by :meth:`save`; ``{}`` if unknown.
     """
 
     def __init__(
-        self, encoder: nn.Module, net: BCNet, tactile: LiveTactile, ensemble_decay: float = 0.0
+        self,
+        encoder: nn.Module,
+        net: BCNet,
+        tactile: LiveTactile,
+        ensemble_decay: float = 0.0,
+        config: Mapping[str, Any] | None = None,
     ) -> None:
         super().__init__()
         self.encoder, self.net, self.tactile = encoder, net, tactile
         self.ensemble_decay = float(ensemble_decay)
+        self.config = dict(config or {})
         self._chunks: deque[np.ndarray] = deque(maxlen=net.chunk)
         self.eval()
+
+    @classmethod
+    def from_config(
+        cls, cfg: DictConfig, encoder: ConvAutoencoder | None = None, net: BCNet | None = None
+    ) -> Policy:
+        """The policy of ``cfg``'s encoder, fusion and policy sections.
+
+        Args:
+            cfg: The composed config, or the sections a saved policy holds.
+            encoder: A (trained) encoder; default: a fresh one of ``cfg.encoder.net``.
+            net: A (trained) BC network; default: a fresh one (identity normalisers).
+
+        Returns:
+            The policy in evaluation mode, its :attr:`config` taken from ``cfg``.
+        """
+        encoder = instantiate(cfg.encoder.net) if encoder is None else encoder
+        net = build_bc_net(cfg, encoder.latent_shape) if net is None else net
+        tactile = instantiate(cfg.policy.tactile)
+        return cls(encoder.eval(), net, tactile, cfg.policy.ensemble_decay, policy_config(cfg))
+
+    @classmethod
+    def from_checkpoint(cls, path: str | Path) -> Policy:
+        """The policy :meth:`save` wrote to ``path``, without a composed config.
+
+        A trained run has one at ``bc/policy.pt`` (``results.json``'s ``bc.policy``).
+
+        Args:
+            path: A file of :meth:`save`.
+
+        Returns:
+            The policy with its weights and normalisers, in evaluation mode.
+
+        Raises:
+            CheckpointError: If the file would run code, is damaged, is not a saved policy
+                or its config names a class that is not a network of
+                :mod:`tactile_lfd.models`.
+        """
+        contents = read_policy_file(path)
+        config = checked_config(contents, path, (nn.Module, LiveTactile))
+        policy = cls.from_config(config)
+        policy.load_state_dict(contents["state_dict"])
+        return policy.eval()
+
+    def save(self, path: str | Path) -> Path:
+        """Write the weights (normalisers included) and :attr:`config` to ``path``.
+
+        Returns:
+            ``path`` (its folders created): a file :meth:`from_checkpoint` reads, and
+            :func:`~tactile_lfd.models.factory.build_policy` with a config.
+        """
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        torch.save({"format": POLICY_FORMAT, "config": self.config,
+                    "state_dict": self.cpu_state_dict()}, path)
+        return path
+
+    def cpu_state_dict(self) -> dict[str, torch.Tensor]:
+        """The state dict (weights and normalisers), detached, on the CPU."""
+        return {key: value.detach().cpu() for key, value in self.state_dict().items()}
 
     def reset(self) -> None:
         """Start a new episode."""
@@ -84,3 +188,15 @@ class Policy(nn.Module):
             latents, ssim_t = self.tactile.step(latents, ssim_t)
         chunk = self.net.decode(self.net(latents, ssim_t, proprio_t), proprio_t)[0]
         return self._ensembled(chunk.cpu().numpy())
+
+
+def read_policy_file(path: str | Path) -> dict[str, Any]:
+    """The contents of a file :meth:`Policy.save` wrote, read without running code.
+
+    Raises:
+        CheckpointError: If the file would run code, is damaged or is not a saved policy.
+    """
+    contents = load_checkpoint(path)
+    if contents.get("format") != POLICY_FORMAT or "state_dict" not in contents:
+        raise CheckpointError(f"{path} is not a saved policy (no format {POLICY_FORMAT!r})")
+    return contents

@@ -19,10 +19,11 @@ from pytorch_lightning.callbacks import Callback, ModelCheckpoint
 from pytorch_lightning.loggers import Logger
 
 from tactile_lfd.data.processed import ProcessedEpisode
+from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.cae import ConvAutoencoder
-from tactile_lfd.models.checkpoints import load_checkpoint
+from tactile_lfd.models.checkpoints import load_checkpoint, plain_config
 from tactile_lfd.models.datamodules import DemoDataModule, TactileFramesDataModule, select_kinds
-from tactile_lfd.models.factory import build_bc_net
+from tactile_lfd.models.factory import load_policy
 from tactile_lfd.models.figures import ReconstructionFigures
 from tactile_lfd.models.latents import cached_latents
 from tactile_lfd.models.modules import BCModule, CAEModule, StageModule
@@ -30,6 +31,8 @@ from tactile_lfd.models.modules import BCModule, CAEModule, StageModule
 log = logging.getLogger(__name__)
 
 LAST = "last.ckpt"
+POLICY = "policy.pt"
+"""The whole trained policy of ``train_bc`` (encoder, BC network, their config), in ``bc/``."""
 
 
 def build_loggers(logger_cfg: DictConfig, save_dir: Path) -> list[Logger]:
@@ -219,7 +222,8 @@ def train_cae(
             f"tactile images are {datamodule.image_size} px but "
             f"encoder.net.input_size={net.input_size}"
         )
-    module = CAEModule(net, instantiate(cfg.encoder.optimizer))
+    module = CAEModule(net, instantiate(cfg.encoder.optimizer),
+                       {"encoder": {"net": plain_config(cfg.encoder.net)}})
     figures = ReconstructionFigures(stage_dir / "figures", cfg.encoder.num_logged_images)
     trainer, best, val, _ = _fit_and_evaluate(
         cfg, module, datamodule, stage_dir, cfg.encoder.max_epochs, [figures]
@@ -259,7 +263,8 @@ def train_bc(
         ``results.json``'s ``bc`` entries: ``val_loss``, ``test_loss`` (over whole chunks;
         ``None`` without a test split), ``test_loss_next`` (the next frame's),
         ``input_shape``, ``bottleneck_shape``, ``checkpoint`` (load it with
-        :func:`load_policy`), ``latents_cached``, ``epochs``, ``global_step``.
+        :func:`load_policy`), ``policy`` (the whole policy, best weights and config: load
+        it with ``Policy.from_checkpoint``), ``latents_cached``, ``epochs``, ``global_step``.
     """
     pl.seed_everything(cfg.seed, workers=True)
     stage_dir = _stage_dir(run_dir, "bc")
@@ -291,6 +296,7 @@ def train_bc(
     trainer, best, val, test = _fit_and_evaluate(
         cfg, module, datamodule, stage_dir, cfg.policy.max_epochs
     )
+    policy = load_policy(cfg, encoder, best).save(stage_dir / POLICY) if best else ""
     return {
         "val_loss": val["val/loss"],
         "test_loss": test.get("test/loss"),
@@ -298,6 +304,7 @@ def train_bc(
         "input_shape": list(net.input_shape),
         "bottleneck_shape": list(net.bottleneck_shape),
         "checkpoint": best,
+        "policy": str(policy),
         "latents_cached": cached,
         "epochs": trainer.current_epoch,
         "global_step": trainer.global_step,

@@ -128,11 +128,11 @@ def _cached(
     return {**artifact.results, "key": artifact.key, "cached": artifact.cached}
 
 
-def _checkpoint_file() -> FileChecks:
-    """A training stage's file: its ``checkpoint``, verified by loading it safely."""
+def _checkpoint_file(*others: str) -> FileChecks:
+    """A training stage's files: its ``checkpoint`` and ``others``, verified by loading them."""
     from tactile_lfd.models.checkpoints import load_checkpoint
 
-    return {"checkpoint": load_checkpoint}
+    return dict.fromkeys(("checkpoint", *others), load_checkpoint)
 
 
 def _resuming(cfg: DictConfig) -> DictConfig:
@@ -195,7 +195,7 @@ def _train_bc_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
         return {**out, "demos": [e.name for e in demos], "heldout": [e.name for e in heldout]}
 
     payload = stage_keys.bc_payload(cfg, cae.get("key", cae["checkpoint"]), demos_path.stem)
-    return _cached(cfg, run_dir, "train_bc", payload, compute, _checkpoint_file())
+    return _cached(cfg, run_dir, "train_bc", payload, compute, _checkpoint_file("policy"))
 
 
 def _evaluate_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
