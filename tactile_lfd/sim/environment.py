@@ -28,6 +28,7 @@ class PinchGraspEnvironment(control.Environment):
 
     Attributes:
         divergence: Why the last episode diverged (``None`` if it did not).
+        truncated: Whether the time limit ended the last episode (not the task's outcome).
     """
 
     def __init__(
@@ -39,6 +40,7 @@ class PinchGraspEnvironment(control.Environment):
         self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
         self._saved = np.empty(mujoco.mj_stateSize(physics.model.ptr, self._state_spec))
         self.divergence: str | None = None
+        self.truncated = False
 
     @property
     def task(self) -> PinchGrasp:
@@ -48,6 +50,7 @@ class PinchGraspEnvironment(control.Environment):
     def reset(self) -> dm_env.TimeStep:
         """Start a new episode."""
         self.divergence = None
+        self.truncated = False
         return super().reset()
 
     def _advance(self) -> None:
@@ -98,6 +101,7 @@ class PinchGraspEnvironment(control.Environment):
         self._step_count += 1
         discount = self._task.get_termination(self._physics)
         if discount is None and self._step_count >= self._step_limit:
+            self.truncated = True
             self._task.end_by_time_limit(self._physics)
             discount = 1.0
         reward = self._task.get_reward(self._physics)

@@ -177,6 +177,10 @@ class PinchGrasp(base.Task):
         """
         self.schedule.add(Push(direction, force, onset, duration, reference))
 
+    def reseed(self, seed: int | None) -> None:
+        """Draw the next episodes (initial pose, pushes, rig errors) from a new ``seed``."""
+        self._random = np.random.RandomState(seed)
+
     # --- control ------------------------------------------------------------------------
 
     def action_spec(self, physics: Physics) -> specs.BoundedArray:
