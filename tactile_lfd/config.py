@@ -53,8 +53,9 @@ from tactile_lfd.tactile.schema import TactipConfig, register_tactile_configs
 __all__ = ["CONF_DIR", "Config", "StageName", "compose", "register_configs", "to_dataclass",
            "stage_names", "validate"]
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
-"""The repository's ``conf/`` folder (what ``run.py`` composes)."""
+CONF_DIR = Path(__file__).resolve().parent / "conf"
+"""The package's ``conf/`` (``pkg://tactile_lfd.conf``, what ``run.py`` composes): in a checkout
+a link to the repository's top-level ``conf/``, in a wheel a copy of it."""
 
 
 class StageName(StrEnum):
