@@ -20,7 +20,7 @@ from omegaconf import DictConfig
 
 from tactile_lfd.data.atomic import temp_path
 from tactile_lfd.sim import make_env, open_loop
-from tactile_lfd.sim.video import video_frame
+from tactile_lfd.sim.video import H264Writer, video_frame
 
 
 def run_preview(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
@@ -62,18 +62,14 @@ def run_preview(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
 
 
 def write_video(path: Path, frames: list[np.ndarray], fps: float) -> Path:
-    """Write RGB ``frames`` (each ``(H, W, 3)`` uint8) as an mp4, atomically.
+    """Write RGB ``frames`` (each ``(H, W, 3)`` uint8) as an H.264 mp4, atomically.
 
     Raises:
-        RuntimeError: If OpenCV cannot open a writer for the file.
+        OSError: If ffmpeg cannot write the file.
     """
-    height, width = frames[0].shape[:2]
     tmp = temp_path(path).with_suffix(".mp4")
-    writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), fps, (width, height))
-    if not writer.isOpened():
-        raise RuntimeError(f"OpenCV cannot write the video {path} (codec mp4v)")
-    for frame in frames:
-        writer.write(cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
-    writer.release()
+    with H264Writer(tmp, fps) as writer:
+        for frame in frames:
+            writer.write(frame)
     os.replace(tmp, path)
     return path
