@@ -2,7 +2,9 @@
 
 ``load(name, seed=None, **task_kwargs)`` builds a registered task (:data:`ALL_TASKS`);
 ``make_env(cfg)`` builds the one a composed Hydra config selects. Submodules:
-``open_loop`` (the reference roll-and-lift), ``video`` (scene and side-by-side frames).
+``open_loop`` (the reference roll-and-lift), ``video`` (scene and side-by-side frames, H.264
+files), ``gym_env`` (the tasks as Gymnasium ids), ``view`` (``python -m tactile_lfd.sim.view
+TASK``: the interactive viewer).
 """
 
 from tactile_lfd.sim.objects import OBJECTS, UNSEEN_OBJECTS, ObjectSpec, resolve_object
