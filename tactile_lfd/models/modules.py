@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import pytorch_lightning as pl
@@ -30,23 +30,37 @@ class StageModule(pl.LightningModule):
     Every loss goes through :meth:`finite` before it is logged or optimised: the first NaN
     or infinity (training, validation or test) raises :class:`NonFiniteLossError`, so no
     later step, epoch-end checkpoint or result is made from it.
+
+    Args:
+        net: The network trained.
+        optimizer: Partial optimizer.
+        config: Plain config sections that build ``net``, saved as ``checkpoint["config"]``
+            so that the checkpoint describes itself (``ConvAutoencoder.from_checkpoint``).
     """
 
     stage: str
     monitor = "val/loss"
 
-    def __init__(self, net: torch.nn.Module, optimizer: OptimizerFactory) -> None:
+    def __init__(
+        self,
+        net: torch.nn.Module,
+        optimizer: OptimizerFactory,
+        config: Mapping[str, Any] | None = None,
+    ) -> None:
         super().__init__()
         self.net = net
         self.optimizer_factory = optimizer
+        self.config = config
 
     def configure_optimizers(self) -> torch.optim.Optimizer:
         """The configured optimizer over all parameters."""
         return self.optimizer_factory(self.parameters())
 
     def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:
-        """Record the stage in the checkpoint."""
+        """Record the stage (and the config, if given) in the checkpoint."""
         checkpoint["stage"] = self.stage
+        if self.config is not None:
+            checkpoint["config"] = dict(self.config)
 
     def finite(self, loss: torch.Tensor, part: str, batch_idx: int) -> torch.Tensor:
         """``loss`` (a scalar) if it is finite.
