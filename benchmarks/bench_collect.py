@@ -6,7 +6,9 @@ and also times one demonstration simulated without recording and recorded (the c
 recording). Writes
 ``benchmarks/results/collect.json`` and ``collect.md`` (the Markdown table, also printed).
 
-    python benchmarks/bench_collect.py [--size 128] [--workers 1 2]
+    python benchmarks/bench_collect.py [--size 128] [--workers 1 2] [override ...] [--tiny]
+
+Overrides are Hydra's, e.g. ``data.num_cae_trials=0``; the figures in docs are for none.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import save
+from common import parse, save
 from omegaconf import DictConfig
 
 from tactile_lfd import sim
@@ -26,6 +28,11 @@ from tactile_lfd.data.episode import EpisodeMeta
 from tactile_lfd.data.recorder import EpisodeRecorder
 from tactile_lfd.demos import build_demonstrator, control_dt, rollout
 from tactile_lfd.demos.collect import collect
+
+TINY_ARGS = {"size": 32, "workers": [1],
+             "overrides": ["data.num_demos=1", "data.num_heldout_demos=0",
+                           "data.num_cae_trials=1", "collect.cae_trial_time=0.5"]}
+"""``--tiny``: one demonstration and one short CAE trial at 32 px, one worker."""
 
 
 def time_collection(cfg: DictConfig) -> dict[str, float]:
@@ -65,8 +72,9 @@ def time_one_demo(cfg: DictConfig) -> dict[str, float]:
 def markdown(record: dict) -> str:
     """The results as a Markdown table."""
     lines = [
-        f"Default collection ({record['num_demos']} demos + {record['num_cae_trials']} CAE "
-        f"trials), tactile {record['size']}x{record['size']} px",
+        f"Collection of {record['num_demos']} demos + {record['num_cae_trials']} CAE "
+        f"trials, tactile {record['size']}x{record['size']} px; overrides: "
+        f"{' '.join(record['overrides']) or 'none (the default)'}",
         "",
         "| workers | seconds | episodes | frames (per sensor) | demo success | size (MB) |",
         "|---|---|---|---|---|---|",
@@ -90,9 +98,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--size", type=int, default=128)
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    args = parser.parse_args()
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides")
+    args = parse(parser, TINY_ARGS)
     overrides = [f"tactile.width={args.size}", f"tactile.height={args.size}",
-                 "collect.progress=false"]
+                 "collect.progress=false", *args.overrides]
     runs = []
     for workers in args.workers:
         cfg = compose([*overrides, f"collect.workers={workers}"])
@@ -100,13 +109,14 @@ def main() -> None:
     cfg = compose(overrides)
     record = {
         "size": args.size,
+        "overrides": args.overrides,
         "num_demos": cfg.data.num_demos,
         "num_cae_trials": cfg.data.num_cae_trials,
         "compression": cfg.data.compression,
         "runs": runs,
         "one_demo": time_one_demo(cfg),
     }
-    save("collect", record, markdown(record))
+    save("collect", record, markdown(record), args.tiny)
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ images with the sensor's camera noise (``tactile_lfd.testing.synthetic``). A "fr
 sensor's image. Reports medians over repeats; writes ``benchmarks/results/data.json`` and
 prints a Markdown table.
 
-    python benchmarks/bench_data.py [--repeats 5] [--seconds 2]
+    python benchmarks/bench_data.py [--repeats 5] [--seconds 2] [--tiny]
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from pathlib import Path
 import cv2
 import h5py
 import numpy as np
-from common import save, value_table
+from common import parse, save, value_table
 from skimage.metrics import structural_similarity
 
 from tactile_lfd.data.episode_io import EpisodeFile, EpisodeWriter, write_episode
@@ -156,7 +156,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seconds", type=float, default=2.0, help="episode length (60 Hz)")
-    args = parser.parse_args()
+    args = parse(parser, {"repeats": 1, "seconds": 0.1})
     results = run(args.repeats, args.seconds)
     record = {
         "results": results,
@@ -165,7 +165,7 @@ def main() -> None:
         "machine": {"opencv": cv2.__version__, "numpy": np.__version__,
                     "h5py": h5py.__version__, "hdf5": h5py.version.hdf5_version},
     }
-    save("data", record, value_table(ROWS, results))
+    save("data", record, value_table(ROWS, results), args.tiny)
 
 
 if __name__ == "__main__":

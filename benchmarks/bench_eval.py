@@ -14,7 +14,7 @@ episode): preprocessing (binarise + SSIM), the policy (encode both images, fuse,
 and their sum.
 Writes ``benchmarks/results/eval.json`` and ``eval.md`` and prints the table.
 
-    python benchmarks/bench_eval.py [--episodes 4] [--time-limit 2] [--steps 200]
+    python benchmarks/bench_eval.py [--episodes 4] [--time-limit 2] [--steps 200] [--tiny]
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
-from common import save
+from common import parse, save
 from omegaconf import DictConfig  # noqa: E402
 
 from tactile_lfd.config import compose  # noqa: E402
@@ -134,7 +134,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=12)
     parser.add_argument("--time-limit", type=float, default=2.0)
     parser.add_argument("--steps", type=int, default=200)
-    args = parser.parse_args()
+    args = parse(parser, {"episodes": 2, "time_limit": 0.2, "steps": 3})
     cfg = compose([
         "eval.protocols=[initial_pose]", f"eval.time_limit={args.time_limit}",
         "eval.video.per_protocol=0", "eval.progress=false"])
@@ -148,7 +148,7 @@ def main() -> None:
         "throughput": [throughput(cfg, policy, w, args.episodes) for w in (1, 2)],
     }
     result["load_average"] = [load_before, os.getloadavg()[0]]
-    save("eval", result, markdown(result))
+    save("eval", result, markdown(result), args.tiny)
 
 
 if __name__ == "__main__":

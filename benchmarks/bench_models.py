@@ -3,14 +3,18 @@
 For each configuration the same model, data loader and optimizer are trained for the same
 number of steps by a bare loop (forward, loss, backward, step) and by ``pl.Trainer``; the
 throughput of each counts the steps after a warm-up. CAE: the config's encoder (default
-``cae``, the paper's) on toy pin images of 64, 128 and 256 px, batch 32. BC: the paper's
-tile fusion + conv_fcn head on random latents, at the config's batch size (64) and 4x it.
-Peak memory is the resident set size's rise during the case, both loops (CPU), or
-``torch.cuda.max_memory_allocated`` (GPU).
+``cae``, the paper's) on toy pin images of 64, 128 and 256 px, batch 32. BC: the config's
+network (tile fusion + conv_fcn head, action chunks of ``policy.chunk`` frames) on random
+inputs of the shapes it trains on (the encoder's latents, chunks of commands), at the
+config's batch size (64) and 4x it. Peak memory is the resident set size's rise during the
+case, both loops (CPU), or ``torch.cuda.max_memory_allocated`` (GPU).
 Writes ``benchmarks/results/models.json`` and ``models.md`` and prints the table.
 
     python benchmarks/bench_models.py [--threads 2] [--encoder cae] [--sizes 64 128 256]
-        [--repeats 3]
+        [--repeats 3] [override ...] [--tiny]
+
+Overrides are Hydra's, e.g. ``policy.chunk=1`` (the paper's one-frame head); ``--sizes``
+with no size runs the BC cases only.
 """
 
 from __future__ import annotations
@@ -26,18 +30,22 @@ from pathlib import Path
 
 import pytorch_lightning as pl
 import torch
-from common import save
+from common import parse, save
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 from torch.utils.data import DataLoader
 
 from tactile_lfd.config import compose
+from tactile_lfd.models.bc_net import ACTION_DIM, PROPRIO_DIM
 from tactile_lfd.models.datamodules import EpochShuffle, StateActionPairs, TactileFrames
 from tactile_lfd.models.factory import build_bc_net
 from tactile_lfd.models.modules import BCModule, CAEModule, StageModule
 from tactile_lfd.testing.toy_data import toy_episodes
 
 WARMUP = 2
+TINY_ARGS = {"encoder": "cae_small", "sizes": [32], "repeats": 1,
+             "overrides": ["preprocess.image_size=32", "policy.batch_size=4"]}
+"""``--tiny``: the small CAE at 32 px; BC batches of 4 and 16."""
 
 
 class PeakMemory:
@@ -178,21 +186,29 @@ def cae_case(cfg: DictConfig, size: int, device: torch.device, repeats: int) -> 
     return compare(make, loader, steps, 32, device, repeats)
 
 
+def bc_arrays(cfg: DictConfig, n: int) -> dict[str, torch.Tensor]:
+    """``n`` random BC samples in the shapes ``cfg``'s network trains on.
+
+    Latents of both sensors in the shape of ``cfg.encoder``'s, and for each sample the
+    commands of a chunk of ``cfg.policy.chunk`` frames, as ``DemoDataModule`` gives them.
+    """
+    latent_shape = instantiate(cfg.encoder.net).latent_shape
+    return {
+        "latents": torch.randn(n, 2, *latent_shape),
+        "ssim": torch.rand(n, 2),
+        "proprio": torch.randn(n, PROPRIO_DIM),
+        "action": torch.randn(n, cfg.policy.chunk, ACTION_DIM),
+    }
+
+
 def bc_case(cfg: DictConfig, batch: int, device: torch.device, repeats: int) -> dict[str, float]:
-    """BC training (tile + conv_fcn) on random 16x16x16 latents (short steps: twice the repeats)."""
+    """BC training of ``cfg``'s network on random inputs (short steps: twice the repeats)."""
     n = batch * 48
-    data = StateActionPairs(
-        {
-            "latents": torch.randn(n, 2, 16, 16, 16),
-            "ssim": torch.rand(n, 2),
-            "proprio": torch.randn(n, 12),
-            "action": torch.randn(n, 12),
-        }
-    )
+    data = StateActionPairs(bc_arrays(cfg, n))
     loader = DataLoader(data, batch_size=batch, sampler=EpochShuffle(n, 0))
 
     def make() -> BCModule:
-        net = build_bc_net(cfg, (16, 16, 16))
+        net = build_bc_net(cfg, data.arrays["latents"].shape[2:])
         net.fit_normalizers(data.arrays)
         return BCModule(net, instantiate(cfg.policy.optimizer), cfg.policy.lambda_rel)
 
@@ -217,16 +233,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--encoder", default="cae")
-    parser.add_argument("--sizes", type=int, nargs="+", default=[64, 128, 256])
+    parser.add_argument("--sizes", type=int, nargs="*", default=[64, 128, 256],
+                        help="CAE image sizes (none: no CAE case)")
     parser.add_argument("--repeats", type=int, default=3)
-    args = parser.parse_args()
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. policy.chunk=1")
+    args = parse(parser, TINY_ARGS)
     torch.set_num_threads(args.threads)
     device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    cfg = compose([f"encoder={args.encoder}"])
+    cfg = compose([f"encoder={args.encoder}", *args.overrides])
     load_before = os.getloadavg()[0]
     rows = {f"cae {args.encoder} {s}px": cae_case(cfg, s, device, args.repeats) for s in args.sizes}
+    net = f"{cfg.fusion.name}+{cfg.policy.name} chunk {cfg.policy.chunk}"
     for batch in (cfg.policy.batch_size, 4 * cfg.policy.batch_size):
-        rows[f"bc tile+conv_fcn b{batch}"] = bc_case(cfg, batch, device, args.repeats)
+        rows[f"bc {net} b{batch}"] = bc_case(cfg, batch, device, args.repeats)
     unit = {name: "img" if name.startswith("cae") else "samples" for name in rows}
     table = markdown(rows, unit)
     load = (load_before, os.getloadavg()[0])
@@ -235,11 +254,13 @@ def main() -> None:
         "load_average_1min": {"start": load[0], "end": load[1]},
         "threads": args.threads,
         "repeats": args.repeats,
+        "overrides": args.overrides,
         "torch": torch.__version__,
         "lightning": pl.__version__,
         "cases": rows,
     }
-    save("models", payload, f"Training throughput on {device}, {args.threads} threads:\n\n{table}")
+    save("models", payload, f"Training throughput on {device}, {args.threads} threads:\n\n{table}",
+         args.tiny)
 
 
 if __name__ == "__main__":

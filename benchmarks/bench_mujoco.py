@@ -17,7 +17,9 @@ tips most of the time) for ``--seconds`` simulated seconds:
 ``--run`` also times one fresh ``python run.py`` (the embedded default, its own data
 folder) per interpreter, one after the other.
 
-    python benchmarks/bench_mujoco.py [--run] [--rounds 5] [--python OLD --python NEW]
+    python benchmarks/bench_mujoco.py [--run] [--rounds 5] [--python OLD --python NEW] [--tiny]
+
+``--tiny`` runs one short round with this interpreter on both sides (no venv is made).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import save
+from common import parse, save
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ("bare mj_step", "env, no tactile frames", "env, tactile 128x128 x2")
@@ -120,7 +122,8 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5, help="rounds per interpreter")
     parser.add_argument("--run", action="store_true", help="also time python run.py")
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
-    args = parser.parse_args()
+    args = parse(parser, {"python": [sys.executable, sys.executable], "rounds": 1,
+                          "seconds": 0.1})
     if args.child:
         print(json.dumps(child(args.seconds)))
         return
@@ -145,7 +148,7 @@ def main() -> None:
                                   for p, (w, r) in runs.items()}
         rows.append(f"| `python run.py` (wall s, one fresh run each) | {runs[old][0]:.0f} | "
                     f"{runs[new][0]:.0f} | {runs[old][0] / runs[new][0]:.2f} (speed-up) |")
-    save("mujoco", payload, "\n".join(rows))
+    save("mujoco", payload, "\n".join(rows), args.tiny)
 
 
 if __name__ == "__main__":

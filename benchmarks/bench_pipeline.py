@@ -5,12 +5,14 @@ the second, with the same config, finds every artifact cached (collection, prepr
 CAE, BC, evaluation) and only rewrites the report. The per-stage seconds come from each
 run's ``results.json``; the wall time includes Python's start-up and imports.
 
-``python benchmarks/bench_pipeline.py [override ...]`` (extra Hydra overrides, e.g.
-``eval.episodes=10`` for a quicker look; the figures in docs are for none).
+``python benchmarks/bench_pipeline.py [override ...] [--tiny]`` (extra Hydra overrides,
+e.g. ``eval.episodes=10`` for a quicker look; the figures in docs are for none). The table
+lists the stages that ran, in order (``stage=...`` selects fewer).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import subprocess
 import sys
@@ -18,10 +20,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import save
+from common import parse, save
 
 ROOT = Path(__file__).resolve().parents[1]
-STAGES = ("collect", "preprocess", "train_cae", "train_bc", "evaluate", "saliency", "report")
+TINY_ARGS = {"overrides": ["experiment=smoke", "stage=[collect,preprocess]"]}
+"""``--tiny``: the smoke scale's collection and preprocessing (tests/test_smoke.py runs
+every stage)."""
 
 
 def run_default(data_root: Path, run_dir: Path, overrides: list[str]) -> tuple[float, dict]:
@@ -35,25 +39,28 @@ def run_default(data_root: Path, run_dir: Path, overrides: list[str]) -> tuple[f
 
 
 def main() -> None:
-    overrides = sys.argv[1:]
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides of both runs")
+    args = parse(parser, TINY_ARGS)
+    overrides = args.overrides
     with tempfile.TemporaryDirectory() as tmp:
         fresh_s, fresh = run_default(Path(tmp) / "data", Path(tmp) / "fresh", overrides)
         cached_s, cached = run_default(Path(tmp) / "data", Path(tmp) / "cached", overrides)
     rows = ["| Stage | Fresh run (s) | Same config again (s) |", "|---|---:|---:|"]
-    for name in STAGES:
-        a, b = fresh["stages"][name], cached["stages"][name]
+    for name, a in fresh["stages"].items():
+        b = cached["stages"][name]
         mark = " (cached)" if b["cached"] else ""
         rows.append(f"| {name} | {a['seconds']:.1f} | {b['seconds']:.1f}{mark} |")
     rows.append(f"| **wall time of `python run.py`** | **{fresh_s:.0f}** | **{cached_s:.0f}** |")
     rates = ", ".join(f"{p} {e['successes']}/{e['episodes']}"
-                      for p, e in fresh.get("eval", {}).items())
+                      for p, e in fresh.get("eval", {}).items()) or "not evaluated"
     table = "\n".join(rows) + (
         f"\n\nOverrides: {' '.join(overrides) or 'none (the embedded default)'}. "
         f"Target: under 15 min (900 s). The fresh run's success: {rates}."
     )
     save("pipeline", {"fresh_wall_s": fresh_s, "cached_wall_s": cached_s,
                       "fresh_stages": fresh["stages"], "cached_stages": cached["stages"],
-                      "overrides": overrides, "eval": fresh.get("eval")}, table)
+                      "overrides": overrides, "eval": fresh.get("eval")}, table, args.tiny)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@ both TacTips rendering a frame per control step (60 Hz) at 640x480 (the default)
 ``--repeats`` runs counts (the machine is shared). Writes ``benchmarks/results/sim.json`` and
 prints a Markdown table.
 
-    python benchmarks/bench_sim.py [--seconds 5] [--repeats 3]
+    python benchmarks/bench_sim.py [--seconds 5] [--repeats 3] [--tiny]
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import cv2  # noqa: E402
 import mujoco  # noqa: E402
-from common import save  # noqa: E402
+from common import parse, save  # noqa: E402
 
 from tactile_lfd import sim  # noqa: E402
 from tactile_lfd.sim import open_loop  # noqa: E402
@@ -48,7 +48,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per run")
     parser.add_argument("--repeats", type=int, default=3, help="runs per case (best counts)")
-    args = parser.parse_args()
+    args = parse(parser, {"seconds": 0.1, "repeats": 1})
     cv2.setNumThreads(1)  # with the BLAS variables above: one thread, so one core
     speeds = {
         name: max(measure(kwargs, args.seconds) for _ in range(args.repeats))
@@ -71,7 +71,7 @@ def main() -> None:
     table = ["| case | real-time factor | vs physics only |", "|---|---:|---:|"]
     table += [f"| {name} | {case['real_time_factor']:.1f}x | {case['vs_physics_only']:.2f} |"
               for name, case in payload["cases"].items()]
-    save("sim", payload, "\n".join(table))
+    save("sim", payload, "\n".join(table), args.tiny)
 
 
 if __name__ == "__main__":

@@ -5,7 +5,7 @@ Measures the renderer (256x256 and 640x480 raw frames), the paper's preprocessin
 Reports medians over repeats; writes ``benchmarks/results/tactile.json`` and prints a
 Markdown table.
 
-    python benchmarks/bench_tactile.py [--repeats 7]
+    python benchmarks/bench_tactile.py [--repeats 7] [--tiny]
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from dataclasses import replace
 import cv2
 import mujoco
 import numpy as np
-from common import save, value_table
+from common import parse, save, value_table
 
 from tactile_lfd.tactile import TactilePreprocessor, TacTip, press_rig
 from tactile_lfd.tactile.schema import TactipConfig
@@ -95,7 +95,7 @@ ROWS = (
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
-    args = parser.parse_args()
+    args = parse(parser, {"repeats": 1})
     results = run(args.repeats)
     record = {
         "results": results,
@@ -103,7 +103,7 @@ def main() -> None:
         "machine": {"opencv": cv2.__version__, "numpy": np.__version__,
                     "mujoco": mujoco.__version__},
     }
-    save("tactile", record, value_table(ROWS, results))
+    save("tactile", record, value_table(ROWS, results), args.tiny)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@ and with both 64x64 frames, alternating ``none``, the rig's code path with every
 physics: the open-loop plan meets a moved desk and object) ``--repeats`` times; the best
 run counts (the machine is shared). Writes ``benchmarks/results/uncertainty.json``.
 
-    python benchmarks/bench_uncertainty.py [--seconds 5] [--repeats 5]
+    python benchmarks/bench_uncertainty.py [--seconds 5] [--repeats 5] [--tiny]
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import cv2  # noqa: E402
 import mujoco  # noqa: E402
-from common import save  # noqa: E402
+from common import parse, save  # noqa: E402
 
 from tactile_lfd import sim  # noqa: E402
 from tactile_lfd.sim import open_loop  # noqa: E402
@@ -60,7 +60,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0)
     parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args()
+    args = parse(parser, {"seconds": 0.1, "repeats": 1})
     cv2.setNumThreads(1)
     cases = {}
     for name, kwargs in CASES.items():
@@ -83,7 +83,7 @@ def main() -> None:
         times = " | ".join(f"{c[f'{n} (ms/step)']:.3f}" for n in names)
         table.append(f"| {case_name} | {times} | {100 * c[f'{names[1]} vs none']:+.1f} % | "
                      f"{100 * c['rig vs none']:+.1f} % |")
-    save("uncertainty", payload, "\n".join(table))
+    save("uncertainty", payload, "\n".join(table), args.tiny)
 
 
 if __name__ == "__main__":

@@ -13,17 +13,30 @@ from pathlib import Path  # noqa: E402
 import pytest  # noqa: E402
 from omegaconf import DictConfig  # noqa: E402
 
-from tactile_lfd.config import compose  # noqa: E402
+from tactile_lfd.testing.configs import composed  # noqa: E402
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Refuse a ``slow`` test without ``e2e``: ``-m "not e2e"`` would run it.
+
+    A ``-m`` on the command line replaces the default ``-m 'not slow'`` of ``pyproject.toml``,
+    so only the ``e2e`` marker keeps a long test out of the unit run.
+    """
+    unmarked = [item.nodeid for item in items
+                if item.get_closest_marker("slow") and not item.get_closest_marker("e2e")]
+    if unmarked:
+        raise pytest.UsageError(f"slow tests must also be marked e2e: {unmarked}")
 
 
 @pytest.fixture(scope="session")
 def compose_cfg() -> Callable[..., DictConfig]:
-    """Compose ``conf/config.yaml`` with overrides, as ``run.py`` would (any fixture scope)."""
+    """Compose ``conf/config.yaml`` with overrides, as ``run.py`` would (any fixture scope).
 
-    def _compose(*overrides: str) -> DictConfig:
-        return compose(overrides)
-
-    return _compose
+    Cached per overrides for the session (:func:`~tactile_lfd.testing.configs.composed`):
+    each call returns a fresh copy.
+    """
+    return composed
 
 
 @pytest.fixture

@@ -33,8 +33,3 @@ def test_each_fusion_brings_its_head_so_fusion_sweeps_compose(compose_cfg):
     assert compose_cfg().policy.name == "conv_fcn"
     assert compose_cfg("fusion=flatten").policy.name == "fcn"
     assert compose_cfg("fusion=proprio_only").policy.name == "fcn"
-
-
-def test_invalid_fusion_head_pair_lists_the_valid_pairs(compose_cfg):
-    with pytest.raises(MissingConfigException, match="tile_conv_fcn"):
-        compose_cfg("fusion=tile", "policy=fcn")

@@ -9,13 +9,14 @@ alike in every option of a group is a group-wide default and belongs in the sche
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pytest
 from omegaconf import DictConfig, OmegaConf
 
-from tactile_lfd.config import CONF_DIR, compose
+from tactile_lfd.config import CONF_DIR
 
 NOT_OURS = ("hydra",)
 """Folders of ``conf/`` typed by Hydra's own or its plugins' schemas."""
@@ -91,12 +92,12 @@ def _same(a: Any, b: Any) -> bool:
     return type(a) is not bool and type(b) is not bool and a == b or a is b
 
 
-def _restated() -> list[str]:
+def _restated(compose_cfg: Callable[..., DictConfig]) -> list[str]:
     found = []
     for path in _files():
         raw = OmegaConf.to_container(OmegaConf.load(path), resolve=False)
         overrides, package = _selection(path)
-        cfg, inherited = compose(overrides), _inherited(path)
+        cfg, inherited = compose_cfg(*overrides), _inherited(path)
         for key, value in _leaves(raw):
             full = f"{package}.{key}" if package else key
             if full.split(".")[0] in NOT_OURS:
@@ -110,8 +111,8 @@ def _restated() -> list[str]:
 
 
 @pytest.mark.e2e  # composes every option of every group
-def test_no_yaml_restates_a_schema_default():
-    assert _restated() == []
+def test_no_yaml_restates_a_schema_default(compose_cfg):
+    assert _restated(compose_cfg) == []
 
 
 def _group_wide() -> list[str]:
@@ -138,5 +139,5 @@ def test_no_value_is_set_alike_in_every_option_of_a_group():
 
 @pytest.mark.parametrize("key, value", [("policy.chunk", 40), ("policy.ensemble_decay", 0.05),
                                         ("preprocess.command_lead", 0.0166667)])
-def test_the_values_that_ran_are_the_schema_defaults(key, value):
-    assert OmegaConf.select(compose([]), key) == pytest.approx(value)
+def test_the_values_that_ran_are_the_schema_defaults(compose_cfg, key, value):
+    assert OmegaConf.select(compose_cfg(), key) == pytest.approx(value)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 from hydra.errors import ConfigCompositionException
 
-from tactile_lfd.config import StageName, compose, stage_names
+from tactile_lfd.config import StageName, stage_names
 from tactile_lfd.study.pipeline import STAGES
 
 
@@ -18,9 +18,9 @@ from tactile_lfd.study.pipeline import STAGES
     ("demonstrator.params.profile=minjerk", "linear, min_jerk"),
     ("eval.pushes.directions=[left,rigth]", "left, right, up, down"),
 ])
-def test_a_typo_fails_at_compose_time_listing_the_valid_values(override, valid):
+def test_a_typo_fails_at_compose_time_listing_the_valid_values(compose_cfg, override, valid):
     with pytest.raises(ConfigCompositionException) as error:
-        compose([override])
+        compose_cfg(override)
     assert f"expected one of [{valid}]" in str(error.value.__cause__ or error.value)
 
 
@@ -29,22 +29,24 @@ def test_a_typo_fails_at_compose_time_listing_the_valid_values(override, valid):
     ("stage=[collect,evalute]", "known stages: .*'evaluate'"),
     ("policy.monitor=val/los", "valid: .*'val/loss_next'"),
 ])
-def test_stage_and_monitor_typos_fail_when_composed_listing_the_valid_ones(override, message):
+def test_stage_and_monitor_typos_fail_when_composed_listing_the_valid_ones(
+    compose_cfg, override, message
+):
     with pytest.raises(ValueError, match=message):
-        compose([override])
+        compose_cfg(override)
 
 
-def test_one_stage_or_a_list_still_compose():
-    assert stage_names(compose(["stage=preview"]).stage) == [StageName.preview]
-    assert stage_names(compose(["stage=[collect,report]"]).stage) == ["collect", "report"]
-    assert stage_names(compose([]).stage) is None
+def test_one_stage_or_a_list_still_compose(compose_cfg):
+    assert stage_names(compose_cfg("stage=preview").stage) == [StageName.preview]
+    assert stage_names(compose_cfg("stage=[collect,report]").stage) == ["collect", "report"]
+    assert stage_names(compose_cfg().stage) is None
 
 
 def test_the_stage_names_are_the_pipelines():
     assert [s.value for s in StageName] == list(STAGES)
 
 
-def test_enum_values_read_as_their_strings():
-    cfg = compose(["data=recorded"])
+def test_enum_values_read_as_their_strings(compose_cfg):
+    cfg = compose_cfg("data=recorded")
     assert cfg.data.source == "recorded" and f"{cfg.data.source}" == "recorded"
     assert str(cfg.policy.target) == "absolute"

@@ -5,16 +5,11 @@ from __future__ import annotations
 import pytest
 from hydra.errors import ConfigCompositionException
 
-from tactile_lfd.config import compose
 from tactile_lfd.data.schema import ImportFormat
 
 
-def _compose(*overrides):
-    return compose(overrides)
-
-
-def test_defaults_are_the_papers_on_a_cpu():
-    cfg = _compose()
+def test_defaults_are_the_papers_on_a_cpu(compose_cfg):
+    cfg = compose_cfg()
     assert cfg.data.source == "sim" and cfg.data.num_demos == 5 and cfg.data.num_cae_trials == 20
     assert cfg.data.demos_dir == "outputs/data/demos"
     assert cfg.preprocess.image_size == 64 and cfg.preprocess.command_median_kernel == 5
@@ -23,14 +18,14 @@ def test_defaults_are_the_papers_on_a_cpu():
     assert cfg.importer.dst == cfg.data.demos_dir
 
 
-def test_paper_preprocessing_and_video_import_options():
-    cfg = _compose("preprocess=paper", "importer=video_csv", "importer.src=/recordings")
+def test_paper_preprocessing_and_video_import_options(compose_cfg):
+    cfg = compose_cfg("preprocess=paper", "importer=video_csv", "importer.src=/recordings")
     assert cfg.preprocess.image_size == 256 and cfg.preprocess.image_median_kernel == 5
     assert cfg.importer.format == ImportFormat.video_csv and cfg.importer.src == "/recordings"
 
 
-def test_import_overrides_from_the_command_line():
-    cfg = _compose(
+def test_import_overrides_from_the_command_line(compose_cfg):
+    cfg = compose_cfg(
         "importer.format=video_csv", "importer.dst=/tmp/eps", "importer.topics.pose_left=/l"
     )
     assert cfg.importer.format == ImportFormat.video_csv
@@ -41,6 +36,6 @@ def test_import_overrides_from_the_command_line():
     "override",
     ["importer.format=rosbg", "preprocess.image_size=big", "data.num_demoz=3", "importer.fps=x"],
 )
-def test_bad_values_fail_at_compose_time(override):
+def test_bad_values_fail_at_compose_time(compose_cfg, override):
     with pytest.raises(ConfigCompositionException):
-        _compose(override)
+        compose_cfg(override)

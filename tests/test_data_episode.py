@@ -78,6 +78,7 @@ def test_unfinished_writer_leaves_no_episode(tmp_path, episode):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.e2e  # a Python subprocess that dies mid-episode
 def test_killed_writer_leaves_only_whole_episodes(tmp_path):
     """A collection killed mid-episode: the whole episodes load, the partial one is gone."""
     script = f"""

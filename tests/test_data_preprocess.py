@@ -110,6 +110,7 @@ def _run(args):
     return preprocess_dataset(src, CFG, cache)
 
 
+@pytest.mark.e2e  # a spawned pool of two worker processes
 def test_concurrent_runs_compute_once(src, tmp_path):
     cache = tmp_path / "cache"
     with multiprocessing.get_context("spawn").Pool(2) as pool:

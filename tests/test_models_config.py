@@ -55,6 +55,7 @@ def test_every_encoder_option_instantiates(compose_cfg, encoder, size):
     images = torch.rand(2, 1, size, size)
     latents = net.encode(images)
     assert latents.shape == (2, 16, 16, 16)
+    assert net(images).shape == images.shape
     optimizer = instantiate(cfg.encoder.optimizer)(net.parameters())
     loss = net.decode(latents).sub(images).square().mean()
     loss.backward()

@@ -1,4 +1,7 @@
-"""Shapes as the paper states them: 16x16x16 latents, (46, 16, 16) input, (1, 8, 8) bottleneck."""
+"""Shapes as the paper states them: 16x16x16 latents, (46, 16, 16) input, (1, 8, 8) bottleneck.
+
+Every encoder option's 16x16x16 latents at every image size: ``test_models_config.py``.
+"""
 
 import pytest
 import torch
@@ -16,16 +19,6 @@ torch.set_num_threads(1)
 
 def conv_layers(module: nn.Module) -> int:
     return sum(isinstance(m, nn.Conv2d | nn.ConvTranspose2d) for m in module.modules())
-
-
-@pytest.mark.parametrize("size", [64, 128, 256])
-@pytest.mark.parametrize("variant", ["cae", "cae_small", "cae_deep"])
-def test_cae_gives_16x16x16_latents_at_every_size(compose_cfg, variant, size):
-    cfg = compose_cfg(f"encoder={variant}", f"encoder.net.input_size={size}")
-    net = instantiate(cfg.encoder.net)
-    images = torch.zeros(2, 1, size, size)
-    assert net.encode(images).shape == (2, 16, 16, 16) == (2, *net.latent_shape)
-    assert net(images).shape == images.shape
 
 
 def test_paper_cae_has_eight_conv_layers(compose_cfg):

@@ -22,10 +22,8 @@ FINAL_XY_MM = [1.95254, 8.60749]
 
 
 @pytest.fixture(scope="module")
-def cfg():
-    from tactile_lfd.config import compose
-
-    return compose(reference.OVERRIDES)
+def cfg(compose_cfg):
+    return compose_cfg(*reference.OVERRIDES)
 
 
 def test_a_press_on_the_desk_reads_as_before(cfg):

@@ -156,11 +156,13 @@ def _expert_outcome(compose_cfg, task: str, seed: int) -> str:
     return env.task.outcome.value
 
 
+@pytest.mark.e2e  # a whole closed-loop episode of the expert
 def test_the_expert_grasps_on_the_rig(compose_cfg):
     assert _expert_outcome(compose_cfg, "pinch_grasp", 11) == "success"
 
 
 @pytest.mark.slow
+@pytest.mark.e2e  # whole closed-loop episodes of the expert
 @pytest.mark.parametrize(
     ("task", "seed"),
     [("pinch_grasp", 12), ("pinch_grasp", 13), ("pinch_grasp_disturbance", 14),

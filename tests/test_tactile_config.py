@@ -3,22 +3,18 @@
 import numpy as np
 import pytest
 
-from tactile_lfd.config import compose, to_dataclass
+from tactile_lfd.config import to_dataclass
 from tactile_lfd.tactile import TactilePreprocessor, TacTip, press_rig
 from tactile_lfd.tactile.schema import TactipConfig
 
 
-def _compose(*overrides):
-    return compose(overrides)
-
-
-def test_the_tactip_option_is_the_schema_defaults_and_the_python_api_runs_them():
+def test_the_tactip_option_is_the_schema_defaults_and_the_python_api_runs_them(compose_cfg):
     # experiment=quick shrinks the camera; the paper's scale keeps the TacTip's own
-    assert to_dataclass(_compose("experiment=paper").tactile, TactipConfig) == TactipConfig()
+    assert to_dataclass(compose_cfg("experiment=paper").tactile, TactipConfig) == TactipConfig()
 
 
-def test_composed_config_builds_a_sensor_that_sees_a_press():
-    cfg = _compose("tactile.width=256", "tactile.height=256", "tactile.seed=3")
+def test_composed_config_builds_a_sensor_that_sees_a_press(compose_cfg):
+    cfg = compose_cfg("tactile.width=256", "tactile.height=256", "tactile.seed=3")
     tactile = to_dataclass(cfg.tactile, TactipConfig)
     assert isinstance(tactile, TactipConfig) and tactile.seed == 3
     tactip = TacTip(cfg.tactile, "l_")  # a DictConfig is converted too
@@ -30,8 +26,8 @@ def test_composed_config_builds_a_sensor_that_sees_a_press():
     assert np.count_nonzero(preprocess(frame) != preprocess(tactip.reference_frame())) > 50
 
 
-def test_geometry_override_reaches_the_pins():
-    cfg = _compose("tactile.num_rings=8")
+def test_geometry_override_reaches_the_pins(compose_cfg):
+    cfg = compose_cfg("tactile.num_rings=8")
     tactip = TacTip(cfg.tactile, "l_")
     assert tactip.layout.num_pins == 3 * 8 * 9
     rig = press_rig.PressRig(tactip.cfg, press_rig.plate(), "l_")
@@ -47,6 +43,6 @@ def test_geometry_override_reaches_the_pins():
         ("tactile.brightness_jitter=1.5", "tactile.brightness_jitter"),
     ],
 )
-def test_bad_value_fails_naming_the_key(override, key):
+def test_bad_value_fails_naming_the_key(compose_cfg, override, key):
     with pytest.raises(ValueError, match=f"{key} must"):
-        TacTip(_compose(override).tactile, "l_")
+        TacTip(compose_cfg(override).tactile, "l_")
