@@ -243,9 +243,9 @@ def main() -> None:
     cfg = compose([f"encoder={args.encoder}", *args.overrides])
     load_before = os.getloadavg()[0]
     rows = {f"cae {args.encoder} {s}px": cae_case(cfg, s, device, args.repeats) for s in args.sizes}
-    net = f"{cfg.fusion.name}+{cfg.policy.name} chunk {cfg.policy.chunk}"
+    network = f"{cfg.fusion.name}+{cfg.policy.name} chunk {cfg.policy.chunk}"
     for batch in (cfg.policy.batch_size, 4 * cfg.policy.batch_size):
-        rows[f"bc {net} b{batch}"] = bc_case(cfg, batch, device, args.repeats)
+        rows[f"bc {network} b{batch}"] = bc_case(cfg, batch, device, args.repeats)
     unit = {name: "img" if name.startswith("cae") else "samples" for name in rows}
     table = markdown(rows, unit)
     load = (load_before, os.getloadavg()[0])
