@@ -34,7 +34,8 @@ def compose_cfg() -> Callable[..., DictConfig]:
     """Compose ``conf/config.yaml`` with overrides, as ``run.py`` would (any fixture scope).
 
     Cached per overrides for the session (:func:`~tactile_lfd.testing.configs.composed`):
-    each call returns a fresh copy.
+    each call returns a fresh copy; ``values={"eval.episodes": 4}`` sets plain values on it
+    as a ``key=value`` override would, without another compose.
     """
     return composed
 

@@ -18,7 +18,7 @@ def test_default_plan_runs_every_protocol_50_times(compose_cfg):
 
 
 def test_protocols_are_selectable(compose_cfg):
-    cfg = compose_cfg("eval.protocols=[pushes,initial_pose]", "eval.episodes=3")
+    cfg = compose_cfg(values={"eval.protocols": ["pushes", "initial_pose"], "eval.episodes": 3})
     assert [s.protocol for s in plan(cfg)] == ["pushes"] * 3 + ["initial_pose"] * 3
 
 
@@ -31,21 +31,21 @@ def test_bad_eval_values_fail_at_compose_time_naming_the_key(compose_cfg, overri
 
 
 def test_unseen_objects_cycle_over_the_ten_objects(compose_cfg):
-    specs = plan(compose_cfg("eval.protocols=[unseen_objects]", "eval.episodes=20"))
+    specs = plan(compose_cfg(values={"eval.protocols": ["unseen_objects"], "eval.episodes": 20}))
     assert [s.group for s in specs] == list(UNSEEN_OBJECTS) * 2
     assert [s.settings["object"] for s in specs] == list(UNSEEN_OBJECTS) * 2
 
 
 def test_pushes_cycle_over_the_four_directions_during_the_hold(compose_cfg):
-    specs = plan(compose_cfg("eval.protocols=[pushes]", "eval.episodes=8"))
+    specs = plan(compose_cfg(values={"eval.protocols": ["pushes"], "eval.episodes": 8}))
     assert [s.group for s in specs] == ["left", "right", "up", "down"] * 2
     assert {s.task for s in specs} == {"pinch_grasp_disturbance"}
     assert specs[2].settings["random_pushes"]["directions"] == ["up"]
 
 
 def test_every_protocol_shares_the_task_physics_and_eval_initial_pose(compose_cfg):
-    cfg = compose_cfg("task.lift_height=0.04", "eval.initial_pose.yaw_range_deg=10",
-                      "eval.time_limit=3", "eval.episodes=1")
+    cfg = compose_cfg(values={"task.lift_height": 0.04, "eval.initial_pose.yaw_range_deg": 10,
+                              "eval.time_limit": 3, "eval.episodes": 1})
     for spec in plan(cfg):
         assert spec.settings["lift_height"] == pytest.approx(0.04)
         assert spec.settings["initial_pose"]["yaw_range_deg"] == pytest.approx(10)
@@ -55,7 +55,7 @@ def test_every_protocol_shares_the_task_physics_and_eval_initial_pose(compose_cf
 
 
 def test_videos_are_the_first_episodes_of_each_protocol(compose_cfg):
-    specs = plan(compose_cfg("eval.episodes=4", "eval.video.per_protocol=1"))
+    specs = plan(compose_cfg(values={"eval.episodes": 4, "eval.video.per_protocol": 1}))
     assert [s.index for s in specs if s.video] == [0, 0, 0, 0]
 
 
@@ -70,11 +70,11 @@ def test_seeds_are_fixed_and_disjoint_from_collection_seeds():
 
 def test_episodes_below_one_are_rejected(compose_cfg):
     with pytest.raises(ValueError, match="eval.episodes"):
-        plan(compose_cfg("eval.episodes=0"))
+        plan(compose_cfg(values={"eval.episodes": 0}))
 
 
-@pytest.mark.parametrize("override", ["eval.objects=[marker,teapot]", "eval.objects=[]",
-                                      "eval.pushes.directions=[]"])
-def test_unknown_objects_and_directions_fail_before_any_episode(compose_cfg, override):
-    with pytest.raises(ValueError, match=override.split("=")[0]):
-        plan(compose_cfg(override))
+@pytest.mark.parametrize(("key", "value"), [("eval.objects", ["marker", "teapot"]),
+                                            ("eval.objects", []), ("eval.pushes.directions", [])])
+def test_unknown_objects_and_directions_fail_before_any_episode(compose_cfg, key, value):
+    with pytest.raises(ValueError, match=key):
+        plan(compose_cfg(values={key: value}))

@@ -27,12 +27,12 @@ def demos():
     return toy_episodes(demos=3, cae_trials=0, frames=6)
 
 
-def build(compose_cfg, demos, *overrides):
-    """A policy with fitted normalisers; one-frame chunks unless ``policy.chunk`` is given
+def build(compose_cfg, demos, *overrides, **policy):
+    """A policy with fitted normalisers, of the small encoder's config with ``overrides``
+    and the ``policy.<key>`` values ``policy``; one-frame chunks unless ``chunk`` is given
     (so that the command is the network's output, not a blend of steps)."""
-    if not any(o.startswith("policy.chunk=") for o in overrides):
-        overrides = (*overrides, "policy.chunk=1")
-    cfg = compose_cfg("encoder=cae_small", *overrides)
+    values = {f"policy.{key}": value for key, value in {"chunk": 1, **policy}.items()}
+    cfg = compose_cfg("encoder=cae_small", *overrides, values=values)
     torch.manual_seed(0)
     encoder, net = instantiate(cfg.encoder.net), build_bc_net(cfg, (16, 16, 16))
     tactile = instantiate(cfg.policy.tactile)
@@ -121,7 +121,7 @@ def test_datamodule_never_mixes_frames_of_one_episode(compose_cfg, demos):
 
 @pytest.mark.parametrize("target", ["delta", "absolute"])
 def test_decode_undoes_the_targets(compose_cfg, demos, target):
-    policy, data = build(compose_cfg, demos, f"policy.target={target}")
+    policy, data = build(compose_cfg, demos, target=target)
     net, arrays = policy.net, data.train_arrays()
     action, proprio = arrays["action"], arrays["proprio"]
     normalised = net.action_norm(net.targets(action, proprio)).flatten(1)
@@ -131,7 +131,7 @@ def test_decode_undoes_the_targets(compose_cfg, demos, target):
 def test_delta_target_is_the_displacement_and_its_command_follows_the_proprio(
     compose_cfg, demos
 ):
-    policy, data = build(compose_cfg, demos, "policy.target=delta")
+    policy, data = build(compose_cfg, demos, target="delta")
     net, arrays = policy.net, data.train_arrays()
     assert net.target == "delta"
     displacement = arrays["action"] - arrays["proprio"][:, None]
@@ -151,7 +151,7 @@ def test_delta_target_is_the_displacement_and_its_command_follows_the_proprio(
 
 
 def test_step_fraction_executes_part_of_the_displacement(compose_cfg, demos):
-    policy, data = build(compose_cfg, demos, "policy.target=delta", "policy.step_fraction=0.25")
+    policy, data = build(compose_cfg, demos, target="delta", step_fraction=0.25)
     net, arrays = policy.net, data.train_arrays()
     action, proprio = arrays["action"], arrays["proprio"]
     normalised = net.action_norm(net.targets(action, proprio)).flatten(1)
@@ -159,7 +159,8 @@ def test_step_fraction_executes_part_of_the_displacement(compose_cfg, demos):
                                proprio[:, None] + 0.25 * (action - proprio[:, None]),
                                rtol=1e-5, atol=1e-6)
     with pytest.raises(ValueError, match="only with policy.target=delta"):
-        build_bc_net(compose_cfg("encoder=cae_small", "policy.step_fraction=0.5"), (16, 16, 16))
+        build_bc_net(compose_cfg("encoder=cae_small", values={"policy.step_fraction": 0.5}),
+                     (16, 16, 16))
 
 
 def test_unknown_target_fails_when_composed_and_when_built(compose_cfg):
@@ -180,7 +181,7 @@ def test_action_chunks_are_the_next_frames_and_hold_the_last():
 
 @pytest.mark.parametrize("target", ["delta", "absolute"])
 def test_a_chunked_head_predicts_k_frames_and_decodes_them(compose_cfg, demos, target):
-    policy, data = build(compose_cfg, demos, "policy.chunk=3", f"policy.target={target}")
+    policy, data = build(compose_cfg, demos, chunk=3, target=target)
     net, arrays = policy.net, data.train_arrays()
     action, proprio = arrays["action"], arrays["proprio"]
     assert action.shape[1:] == (3, 12)
@@ -192,7 +193,7 @@ def test_a_chunked_head_predicts_k_frames_and_decodes_them(compose_cfg, demos, t
 
 @pytest.mark.parametrize("decay", [0.0, 0.5])
 def test_temporal_ensemble_blends_each_chunks_prediction_for_now(compose_cfg, demos, decay):
-    policy, _ = build(compose_cfg, demos, "policy.chunk=3", f"policy.ensemble_decay={decay}")
+    policy, _ = build(compose_cfg, demos, chunk=3, ensemble_decay=decay)
     episode = demos[0]
     chunks = []
     with torch.no_grad():
@@ -213,6 +214,6 @@ def test_temporal_ensemble_blends_each_chunks_prediction_for_now(compose_cfg, de
 
 
 def test_chunk_below_one_fails_when_built(compose_cfg):
-    cfg = compose_cfg("encoder=cae_small", "policy.chunk=0")
+    cfg = compose_cfg("encoder=cae_small", values={"policy.chunk": 0})
     with pytest.raises(ValueError, match="policy.chunk=0"):
         build_bc_net(cfg, (16, 16, 16))

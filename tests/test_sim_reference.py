@@ -33,6 +33,7 @@ def test_a_press_on_the_desk_reads_as_before(cfg):
         assert row["frame_change"] == pytest.approx(PRESS_FRAME_CHANGE[mm], rel=0.02, abs=0.01)
 
 
+@pytest.mark.e2e  # a whole open-loop episode, as in test_sim_grasp.py
 def test_the_reference_roll_and_lift_moves_the_vial_as_before(cfg):
     trace = reference.roll_and_lift_trace(cfg)
     assert trace["outcome"] == "success"
