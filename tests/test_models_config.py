@@ -48,7 +48,7 @@ def test_every_valid_pair_builds_a_net(compose_cfg, fusion, policy):
 @pytest.mark.parametrize("encoder", options("encoder"))
 def test_every_encoder_option_instantiates(compose_cfg, encoder, size):
     """Each option gives the paper's 16x16x16 latents at each image size, and trains."""
-    cfg = compose_cfg(f"encoder={encoder}", f"preprocess.image_size={size}")
+    cfg = compose_cfg(f"encoder={encoder}", values={"preprocess.image_size": size})
     net = instantiate(cfg.encoder.net)
     assert net.input_size == size
     assert tuple(net.latent_shape) == (16, 16, 16)
