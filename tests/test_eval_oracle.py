@@ -50,7 +50,7 @@ def test_the_expert_shadowing_itself_never_diverges_and_changes_nothing(compose_
 
 
 @pytest.mark.e2e
-def test_a_slower_actor_is_found_leaving_the_expert_in_the_approach(compose_cfg):
+def test_a_slower_actor_leaves_the_expert_in_the_approach_but_not_by_touch(compose_cfg):
     cfg = compose_cfg("tactile.width=64", "tactile.height=64")
     slow = compose_cfg("tactile.width=64", "tactile.height=64",
                        "demonstrator.params.approach_time=1.4")
@@ -58,5 +58,6 @@ def test_a_slower_actor_is_found_leaving_the_expert_in_the_approach(compose_cfg)
     env = make_env(cfg, time_limit=3.0)
     rollout(env, agent, seed=3)
     summary = agent.summary()
-    assert summary["first_divergence"]["phase"] == "approach"
-    assert summary["position_mm"]["approach"] > 1.0
+    assert summary["position_mm"]["approach"] > 1.0  # a timing difference: not a divergence
+    assert summary["first_divergence"] is None or summary["first_divergence"]["phase"] in (
+        "press", "hold")

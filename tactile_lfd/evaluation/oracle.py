@@ -16,7 +16,11 @@ timing. Phases are the expert's: ``approach``/``lower`` (approach), ``close``/``
 Per step, in millimetres: ``position``, the larger of the two tips' distances between the
 actor's and the shadow's commanded positions, and ``height``, the actor's commanded mean
 tip height minus the shadow's (positive: the actor holds its tips higher). An episode's
-*first divergence* is its first step whose ``position`` exceeds ``tolerance_mm``.
+*first divergence* is its first step of a reactive phase group (:data:`REACTIVE`: press
+and hold, where both answer the same contact state) whose ``position`` exceeds
+``tolerance_mm``; in the planned groups a difference is mostly one of timing (measured on
+the default run: the policy's approach differs from the shadow's plan by about 9 mm from
+the first step).
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ PHASE_GROUPS = {
     "roll": "roll_and_lift", "lift": "roll_and_lift", "hold": "hold", "open": "regrasp",
 }
 """The expert's phases grouped as the paper's stages (and the re-grasp's opening)."""
+REACTIVE = ("press", "hold")
+"""Phase groups in which the expert's command answers the contact state, not a timed plan."""
 TOLERANCE_MM = 3.0
 """Position difference (mm) that counts as a divergence."""
 
@@ -97,7 +103,7 @@ def summarize_trace(
     for step, (phase, position, height) in enumerate(trace):
         group = PHASE_GROUPS.get(phase, phase)
         groups.setdefault(group, []).append((position, height))
-        if first is None and position > tolerance_mm:
+        if first is None and group in REACTIVE and position > tolerance_mm:
             first = {"time": round(step * control_dt, 3), "phase": group}
     medians = {g: np.round(np.median(np.array(v), axis=0), 3) for g, v in groups.items()}
     return {
