@@ -107,3 +107,15 @@ def write_code_running_checkpoint() -> Callable[..., Path]:
         return path
 
     return _write
+
+
+@pytest.fixture
+def synthetic_dataset(tmp_path: Path):
+    """A dataset of two short synthetic demos (``demo_0000``, ``demo_0001``) in ``tmp/src``."""
+    from tactile_lfd.data.dataset import Dataset
+    from tactile_lfd.testing.synthetic import synthetic_episode
+
+    ds = Dataset(tmp_path / "src", create=True)
+    for i in range(2):
+        ds.add(synthetic_episode(f"demo_{i:04d}", seconds=0.2, frame_shape=(48, 64), seed=i))
+    return ds

@@ -14,15 +14,11 @@ from tactile_lfd.data.episode import EpisodeError
 from tactile_lfd.data.locks import LockTimeout, locked, read_holder
 from tactile_lfd.data.preprocess import preprocess_dataset
 from tactile_lfd.data.schema import PreprocessConfig
-from tactile_lfd.testing.synthetic import synthetic_episode
 
 
 @pytest.fixture
-def dataset(tmp_path) -> Dataset:
-    ds = Dataset(tmp_path / "src", create=True)
-    for i in range(2):
-        ds.add(synthetic_episode(f"demo_{i:04d}", seconds=0.1, frame_shape=(24, 32), seed=i))
-    return ds
+def dataset(synthetic_dataset) -> Dataset:
+    return synthetic_dataset
 
 
 def test_one_episode_under_two_file_names_fails_naming_both(dataset, tmp_path):

@@ -26,11 +26,8 @@ CFG = PreprocessConfig(image_size=32, chunk_frames=4)
 
 
 @pytest.fixture
-def dataset(tmp_path) -> Dataset:
-    ds = Dataset(tmp_path / "src", create=True)
-    for i in range(2):
-        ds.add(synthetic_episode(f"demo_{i:04d}", seconds=0.2, frame_shape=(48, 64), seed=i))
-    return ds
+def dataset(synthetic_dataset) -> Dataset:
+    return synthetic_dataset
 
 
 def poison(path, stream: str, index: tuple[int, int], value: float = np.nan) -> None:

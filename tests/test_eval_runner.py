@@ -134,20 +134,30 @@ def test_videos_show_the_scene_beside_both_tactile_frames(tiny_cfg, tmp_path):
     assert frame.shape == (64, 96 + 43 + 1, 3)
 
 
-def test_an_agent_that_raises_is_a_failure_with_its_reason_and_the_evaluation_goes_on(
-    tiny_cfg, tmp_path
-):
+def _four_mixed_episodes(tiny_cfg, tmp_path, agent, *overrides):
+    """Four initial-pose episodes of ``agent``, whose seeds mix odd and even ones.
+
+    Returns:
+        The seeds, the protocol's ``results.json`` entry and the episodes' records.
+    """
     cfg = tiny_cfg("eval.protocols=[initial_pose]", "eval.episodes=4", "eval.workers=1",
-                   "eval.video.per_protocol=0", "eval.start_method=forkserver",
-                   agent=FailsOnEvenSeeds)
+                   "eval.video.per_protocol=0", *overrides, agent=agent)
     seeds = [spec.seed for spec in plan(cfg)]
     assert 0 < sum(s % 2 == 0 for s in seeds) < 4  # the plan mixes both kinds
     entry = evaluate(cfg, None, tmp_path)["initial_pose"]
+    records = json.loads((tmp_path / "eval" / "episodes.json").read_text())
+    return seeds, entry, records
+
+
+def test_an_agent_that_raises_is_a_failure_with_its_reason_and_the_evaluation_goes_on(
+    tiny_cfg, tmp_path
+):
+    seeds, entry, records = _four_mixed_episodes(
+        tiny_cfg, tmp_path, FailsOnEvenSeeds, "eval.start_method=forkserver")
     raised = sum(s % 2 == 0 for s in seeds)
     assert entry["episodes"] == 4
     assert entry["failures"]["RuntimeError: lost at step 3"] == raised
     assert entry["failures"]["timeout"] == 4 - raised  # holding still never lifts it
-    records = json.loads((tmp_path / "eval" / "episodes.json").read_text())
     assert [r["steps"] for r in records] == [2 if s % 2 == 0 else 15 for s in seeds]
 
 
@@ -179,14 +189,9 @@ def test_evaluate_stage_finds_the_runs_checkpoints(tiny_cfg, tmp_path, save_stag
 def test_an_episode_past_its_wall_time_limit_is_a_failure_and_the_evaluation_goes_on(
     tiny_cfg, tmp_path
 ):
-    cfg = tiny_cfg("eval.protocols=[initial_pose]", "eval.episodes=4", "eval.workers=1",
-                   "eval.video.per_protocol=0", "eval.wall_time_limit=1.0",
-                   agent=RunsAwayOnOddSeeds)
-    seeds = [spec.seed for spec in plan(cfg)]
+    seeds, entry, records = _four_mixed_episodes(
+        tiny_cfg, tmp_path, RunsAwayOnOddSeeds, "eval.wall_time_limit=1.0")
     runaways = sum(s % 2 == 1 for s in seeds)
-    assert 0 < runaways < 4
-    entry = evaluate(cfg, None, tmp_path)["initial_pose"]
     assert entry["failures"] == {"wall_time_limit": runaways, "timeout": 4 - runaways}
-    records = json.loads((tmp_path / "eval" / "episodes.json").read_text())
     for seed, record in zip(seeds, records, strict=True):  # 0.25 s at 60 Hz: 15 steps
         assert record["steps"] == 15 or (seed % 2 and record["steps"] <= 5)  # 0.2 s a step
