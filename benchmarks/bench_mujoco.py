@@ -89,7 +89,7 @@ def child(seconds: float) -> dict[str, float]:
     targets = [(c[:, 0], rotvec_to_quat(c[:, 1])) for c in commands]
     start = time.perf_counter()
     for position, quat in targets:
-        data.mocap_pos[:], data.mocap_quat[:] = position, quat
+        data.mocap_pos[:2], data.mocap_quat[:2] = position, quat  # the tips; 2: the knock-off rod
         mujoco.mj_step(model, data)
     speeds[CASES[0]] = len(targets) * model.opt.timestep / (time.perf_counter() - start)
     speeds["mujoco"] = mujoco.__version__

@@ -64,7 +64,9 @@ def test_random_contact_touches_with_both_tips(compose_cfg):
     depths = np.array(depths)
     assert len(explorer.moves) >= cfg.collect.explorer.params.moves[0]
     assert (depths.max(axis=0) > 5e-4).all()  # both skins pressed
-    assert ((depths > 0).mean(axis=0) > 0.2).all()  # in contact for a good part of the trial
+    # in contact for a good part of the trial (revision 2's rolling friction: 25 % and 18 %,
+    # where 37 % and 41 % were before; docs/TASK.md)
+    assert ((depths > 0).mean(axis=0) > 0.15).all()
     assert (depths == 0).any(axis=1).mean() > 0.1  # and out of contact too
 
 
