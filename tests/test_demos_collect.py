@@ -143,7 +143,8 @@ def test_a_try_past_its_wall_time_limit_is_a_failure_and_collection_goes_on(
     compose_cfg, tmp_path
 ):
     cfg = compose_cfg(*SMALL, "data.num_demos=1", "data.num_cae_trials=1",
-                      "collect.demo_attempts=2", "collect.wall_time_limit=0.05")
+                      "collect.demo_attempts=2", "collect.wall_time_limit=0.05",
+                      "collect.cae_trial_time=5.0")  # 300 steps: never done in 0.05 s
     out = collect(cfg, tmp_path)
     assert (out["recorded"], out["demo_successes"], out["demo_attempts"]) == (2, 0, 2)
     for path, outcome in ((tmp_path / "demos" / "demo_0000.h5", "failure"),
