@@ -22,11 +22,16 @@ CFG = PreprocessConfig(image_size=32, chunk_frames=4, command_lead=0.0)  # the p
 
 
 @pytest.fixture
-def src(tmp_path):
-    ds = Dataset(tmp_path / "src", create=True)
-    for i in range(2):
-        ds.add(synthetic_episode(f"demo_{i:04d}", seconds=0.2, frame_shape=(48, 64), seed=i))
-    return ds
+def src(synthetic_dataset):
+    return synthetic_dataset
+
+
+def test_a_progress_bar_counts_the_episodes(src, tmp_path, capsys):
+    preprocess_dataset(src.root, CFG, tmp_path / "cache", progress=True)
+    shown = capsys.readouterr().out
+    assert "preprocess src" in shown and "2/2" in shown
+    preprocess_dataset(src.root, CFG, tmp_path / "other", progress=False)
+    assert "preprocess" not in capsys.readouterr().out
 
 
 def test_processed_episodes_follow_the_paper(src, tmp_path):

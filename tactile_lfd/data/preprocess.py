@@ -48,6 +48,7 @@ from tactile_lfd.data.schema import PreprocessConfig
 from tactile_lfd.data.sync import interpolate_poses, median_filter_poses, nearest_indices
 from tactile_lfd.structured import to_dataclass
 from tactile_lfd.tactile.features import TactileFeatures
+from tactile_lfd.workers import progress_bar
 
 log = logging.getLogger(__name__)
 
@@ -114,6 +115,7 @@ def preprocess_dataset(
     cache_dir: str | Path,
     names: Sequence[str] | None = None,
     lock_timeout: float | None = None,
+    progress: bool = False,
 ) -> tuple[Path, bool]:
     """Preprocess the good episodes of a dataset folder (all, or those named) into one file.
 
@@ -131,6 +133,7 @@ def preprocess_dataset(
         names: The episodes to take, by name; ``None``: every episode of the folder.
         lock_timeout: Seconds to wait for another process writing the same file
             (``None``: for ever).
+        progress: Show a progress bar over the episodes.
 
     Returns:
         The processed file (read it with :func:`~tactile_lfd.data.processed.load_processed`)
@@ -165,7 +168,8 @@ def preprocess_dataset(
 
     def write(path: Path) -> None:
         nonlocal written
-        with ProcessedWriter(path) as writer:
+        with ProcessedWriter(path) as writer, progress_bar(progress) as bar:
+            task = bar.add_task(f"preprocess {src_dir.name}", total=len(files))
             for source in files:
                 try:
                     with EpisodeFile(source) as episode:
@@ -175,6 +179,7 @@ def preprocess_dataset(
                     log.warning("bad episode: %s", err)
                     bad.append(err)
                     _raise_if_strict(src_dir, [err], cfg.strict)
+                bar.advance(task)
             if not written:
                 raise _no_usable_episode(src_dir, bad)
             skipped = [{"file": err.path.name, "problem": err.problem} for err in bad]

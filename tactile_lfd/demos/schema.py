@@ -234,7 +234,7 @@ class CollectConfig:
             wall_time_limit`` in its episode's ``extra``) and collection goes on; ``null``:
             no limit. Not part of the datasets' fingerprint.
         workers: Episodes recorded in parallel processes.
-        progress: Show a progress bar.
+        progress: Show progress bars (collection, and the preprocessing of its datasets).
     """
 
     explorer: Any = None

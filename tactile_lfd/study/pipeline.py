@@ -108,7 +108,7 @@ def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -
             out[name] = None
             continue
         path, cached = preprocess_dataset(src, cfg.preprocess, cfg.data.cache_dir, names,
-                                          cfg.data.lock_timeout)
+                                          cfg.data.lock_timeout, progress=cfg.collect.progress)
         out[name] = {"path": str(path), "skipped": read_info(path).get("skipped", [])}
         out["cached"] = out["cached"] and cached
     return out
