@@ -141,8 +141,8 @@ def _check_numbers(cfg: DictConfig) -> None:
             if value is not None and fails(value):
                 raise _bad(key, value, rule)
     for key, high in UPPER.items():
-        if OmegaConf.select(cfg, key) > high:
-            raise _bad(key, OmegaConf.select(cfg, key), f"be at most {high:g}")
+        if (value := OmegaConf.select(cfg, key)) > high:
+            raise _bad(key, value, f"be at most {high:g}")
     for key in ODD:
         value = OmegaConf.select(cfg, key)
         if value < 1 or value % 2 != 1:

@@ -25,6 +25,8 @@ def test_a_trace_is_summarised_per_phase_with_its_first_divergence():
     assert summary["position_mm"] == {"approach": 1.0, "press": 5.0, "hold": 1.0}
     assert summary["height_mm"]["press"] == pytest.approx(2.25)
     assert summary["first_divergence"] == {"time": 1.0, "phase": "press"}
+    planned = summarize_trace([("approach", 9.0, 0.0), ("roll", 9.0, 0.0)], 0.5, 3.0)
+    assert planned["first_divergence"] is None  # timing in planned phases is no divergence
     calm = summarize_trace([("hold", 0.1, 0.0)], 0.5, tolerance_mm=3.0)
     entry = aggregate([summary, calm], 3.0)
     assert entry["diverged"] == 1 and entry["first_divergence_phase"] == {"press": 1}
@@ -59,5 +61,3 @@ def test_a_slower_actor_leaves_the_expert_in_the_approach_but_not_by_touch(compo
     rollout(env, agent, seed=3)
     summary = agent.summary()
     assert summary["position_mm"]["approach"] > 1.0  # a timing difference: not a divergence
-    assert summary["first_divergence"] is None or summary["first_divergence"]["phase"] in (
-        "press", "hold")

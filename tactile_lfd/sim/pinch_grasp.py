@@ -208,11 +208,9 @@ class PinchGrasp(base.Task):
                 self._target_positions, self._target_quats
             )
         timestep = physics.timestep()
-        start = physics.data.time
-        self._push_forces = np.stack(
-            [self.schedule.force(start + i * timestep) for i in range(len(poses))]
-        )
-        self._plan_knock_off(physics, start + timestep * np.arange(len(poses)))
+        times = physics.data.time + timestep * np.arange(len(poses))
+        self._push_forces = np.stack([self.schedule.force(t) for t in times])
+        self._plan_knock_off(physics, times, timestep)
         self._previous_command, self._command = self._command, action.copy()
 
     def before_substep(self, physics: Physics, index: int) -> None:
@@ -223,8 +221,12 @@ class PinchGrasp(base.Task):
         if self._knocker_path is not None:
             physics.drive_knocker(self._knocker_path[index], self._stroke.quat)
 
-    def _plan_knock_off(self, physics: Physics, times: np.ndarray) -> None:
-        """Start the knock-off once due, and plan the rod's path over this step's ``times``."""
+    def _plan_knock_off(self, physics: Physics, times: np.ndarray, timestep: float) -> None:
+        """Start the knock-off once due, and plan the rod's path over this step's ``times``.
+
+        The rod is driven from its stroke's start through the first step that reaches the
+        stroke's end (which parks it), and left alone after that.
+        """
         knock_off, grasp_time = self.settings.knock_off, self.schedule.grasp_time
         due = knock_off.enabled and grasp_time is not None
         if self._stroke is None and due and times[0] >= grasp_time + knock_off.onset:
@@ -233,7 +235,7 @@ class PinchGrasp(base.Task):
                 times[0], pose[:3], pose[3:], physics.object_lift(), physics.object_radius(),
                 KNOCKER_RADIUS, knock_off.speed, knock_off.clearance,
             )
-        active = self._stroke is not None and times[0] < self._stroke.end + 0.1
+        active = self._stroke is not None and times[0] - timestep < self._stroke.end
         self._knocker_path = self._stroke.positions(times) if active else None
 
     def _pending(self, time: float) -> bool:
