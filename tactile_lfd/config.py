@@ -34,7 +34,7 @@ from tactile_lfd.data.schema import (
     register_data_configs,
 )
 from tactile_lfd.demos.schema import CollectConfig, register_demo_configs
-from tactile_lfd.evaluation.schema import EvalConfig, register_eval_configs
+from tactile_lfd.evaluation.schema import DaggerConfig, EvalConfig, register_eval_configs
 from tactile_lfd.models.schema import (
     MONITORS,
     EncoderConfig,
@@ -67,6 +67,7 @@ class StageName(StrEnum):
     preprocess = "preprocess"
     train_cae = "train_cae"
     train_bc = "train_bc"
+    dagger = "dagger"
     evaluate = "evaluate"
     saliency = "saliency"
     report = "report"
@@ -103,6 +104,7 @@ POSITIVE = (
     "trainer.check_val_every_n_epoch", "eval.episodes", "eval.workers", "eval.torch_threads",
     "eval.pushes.duration", "eval.video.width", "eval.video.height", "eval.video.stride",
     "data.lock_timeout", "eval.wall_time_limit", "collect.wall_time_limit",
+    "dagger.episodes", "dagger.max_epochs", "dagger.workers",
 )
 """Keys whose value must be above 0 (``null``, where allowed, is not checked)."""
 NON_NEGATIVE = (
@@ -113,7 +115,7 @@ NON_NEGATIVE = (
     "preprocess.command_lead", "encoder.optimizer.weight_decay",
     "policy.optimizer.weight_decay", "policy.ensemble_decay", "policy.lambda_rel",
     "trainer.num_sanity_val_steps", "train.num_workers", "eval.pushes.count",
-    "eval.video.per_protocol",
+    "eval.video.per_protocol", "dagger.rounds",
 )
 """Keys whose value must be 0 or above."""
 FRACTIONS = ("encoder.split", "policy.split")
@@ -252,6 +254,7 @@ class Config:
     collect: CollectConfig = field(default_factory=CollectConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
     saliency: SaliencyConfig = field(default_factory=SaliencyConfig)
+    dagger: DaggerConfig = field(default_factory=DaggerConfig)
     seed: int = 0
     stage: Any = None
     optimized_metric: str | None = None

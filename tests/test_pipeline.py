@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_default_selection_is_the_study_without_import():
     names = selected_stages(None)
-    assert names == ["collect", "preprocess", "train_cae", "train_bc", "evaluate", "saliency",
+    assert names == ["collect", "preprocess", "train_cae", "train_bc", "dagger", "evaluate",
+                     "saliency",
                      "report"]
 
 

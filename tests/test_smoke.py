@@ -13,7 +13,8 @@ pytestmark = pytest.mark.e2e  # runs python run.py experiment=smoke in a subproc
 
 
 ROOT = Path(__file__).resolve().parents[1]
-STUDY = ["collect", "preprocess", "train_cae", "train_bc", "evaluate", "saliency", "report"]
+STUDY = ["collect", "preprocess", "train_cae", "train_bc", "dagger", "evaluate", "saliency",
+         "report"]
 PROTOCOLS = ["initial_pose", "unseen_objects", "pushes", "regrasp"]
 
 

@@ -53,7 +53,13 @@ from tactile_lfd.data.layout import (
 from tactile_lfd.data.locks import locked
 from tactile_lfd.data.preprocess import LABEL
 from tactile_lfd.data.recorder import EpisodeRecorder
-from tactile_lfd.demos.base import PRIVILEGED, WALL_TIME_LIMIT, WallTimeLimitError, rollout
+from tactile_lfd.demos.base import (
+    PRIVILEGED,
+    WALL_TIME_LIMIT,
+    Demonstrator,
+    WallTimeLimitError,
+    rollout,
+)
 from tactile_lfd.demos.factory import build_demonstrator, control_dt
 from tactile_lfd.sim import OBJECTS, make_env
 from tactile_lfd.workers import progress_bar, run_in_workers
@@ -139,23 +145,10 @@ def _record_try(
         config={k: OmegaConf.to_container(episode_cfg[k], resolve=True) for k in SETTINGS_KEYS},
         extra={"fingerprint": job.fingerprint, "attempt": attempt},
     )
-    hidden = () if cfg.collect.record_privileged else PRIVILEGED
     with EpisodeRecorder(dataset, meta, control_dt(cfg), cfg.data.compression) as recorder:
-
-        def record(time_step: Any, action: np.ndarray | None) -> None:
-            observation = {k: v for k, v in time_step.observation.items() if k not in hidden}
-            label = getattr(demonstrator, "label", None)  # the command meant, if noise was added
-            if action is not None and label is not None:
-                observation[LABEL] = label
-            recorder.add(observation, action)
-
-        try:
-            rollout(env, demonstrator, seed=seed, on_step=record,
-                    wall_time_limit=cfg.collect.wall_time_limit)
-            outcome = env.task.outcome.value
-        except WallTimeLimitError as error:
-            log.warning("%s, try %d: %s", job.name, attempt, error)
-            outcome = WALL_TIME_LIMIT
+        outcome = record_rollout(cfg, env, demonstrator, recorder, seed)
+        if outcome == WALL_TIME_LIMIT:
+            log.warning("%s, try %d: ran past collect.wall_time_limit", job.name, attempt)
         if job.kind == "cae_trial":
             recorder.finish(outcome="unknown", task_outcome=outcome)
         elif outcome == "success" or keep:
@@ -163,6 +156,36 @@ def _record_try(
                 outcome="success" if outcome == "success" else "failure", task_outcome=outcome
             )
     return outcome
+
+
+def record_rollout(
+    cfg: DictConfig, env: Any, demonstrator: Demonstrator, recorder: EpisodeRecorder, seed: int
+) -> str:
+    """Run one episode of ``env`` with ``demonstrator``, adding every step to ``recorder``.
+
+    Each step's observation (the privileged keys only with ``collect.record_privileged``)
+    and the action executed go to the recorder, and, when the demonstrator has a ``label``
+    (the command it meant: DART's noise-free command, or a shadowing expert's), that label
+    as the :data:`~tactile_lfd.data.preprocess.LABEL` stream. The recorder is not finished.
+
+    Returns:
+        The task's outcome, or ``wall_time_limit`` past ``collect.wall_time_limit``.
+    """
+    hidden = () if cfg.collect.record_privileged else PRIVILEGED
+
+    def record(time_step: Any, action: np.ndarray | None) -> None:
+        observation = {k: v for k, v in time_step.observation.items() if k not in hidden}
+        label = getattr(demonstrator, "label", None)
+        if action is not None and label is not None:
+            observation[LABEL] = label
+        recorder.add(observation, action)
+
+    try:
+        rollout(env, demonstrator, seed=seed, on_step=record,
+                wall_time_limit=cfg.collect.wall_time_limit)
+    except WallTimeLimitError:
+        return WALL_TIME_LIMIT
+    return env.task.outcome.value
 
 
 def _recorded_with(dataset: Dataset, name: str, expected: str) -> bool:

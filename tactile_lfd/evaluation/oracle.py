@@ -52,12 +52,18 @@ class ShadowedAgent(Agent):
         actor: The agent that drives the robot.
         shadow: The scripted expert (its commands are never executed).
         control_dt: Seconds per control step.
+
+    Attributes:
+        label: ``(12,)`` the command the shadow meant at the last step (before any execution
+            noise of its own), ``None`` before the first: a recording stores it as the
+            training label (DAgger's relabelling, :mod:`tactile_lfd.study.dagger`).
     """
 
     def __init__(self, actor: Agent, shadow: ExpertAgent, control_dt: float) -> None:
         self.actor, self.shadow, self.dt = actor, shadow, control_dt
         self.name = actor.name
         self.trace: list[tuple[str, float, float]] = []
+        self.label: np.ndarray | None = None
 
     def start_episode(self, index: int) -> None:
         """Forward the episode's index to the actor."""
@@ -68,11 +74,14 @@ class ShadowedAgent(Agent):
         self.actor.reset(observation, seed)
         self.shadow.reset(observation, seed)
         self.trace = []
+        self.label = None
 
     def act(self, observation: Observation) -> np.ndarray:
         """The actor's command; the shadow's is recorded beside it."""
         command = np.asarray(self.actor.act(observation), dtype=float)
         oracle = np.asarray(self.shadow.act(observation), dtype=float)
+        meant = getattr(self.shadow.demonstrator, "label", None)
+        self.label = oracle if meant is None else np.asarray(meant, dtype=float)
         gaps = np.linalg.norm((command - oracle).reshape(2, 6)[:, :3], axis=1)
         height = (command[[2, 8]] - oracle[[2, 8]]).mean()
         phase = str(getattr(self.shadow.demonstrator.phase, "value", "none"))

@@ -212,14 +212,25 @@ def evaluate_stage(
     return evaluate(cfg, checkpoints, run_dir)
 
 
+def policy_results(results: dict[str, Any]) -> dict[str, Any]:
+    """The results of the stage that trained this run's policy last.
+
+    The ``dagger`` stage's when it trained one (``dagger.rounds`` > 0), else ``train_bc``'s
+    (``bc``); ``{}`` if neither ran.
+    """
+    dagger = results.get("dagger") or {}
+    return dagger if dagger.get("checkpoint") else results.get("bc") or {}
+
+
 def run_checkpoints(results: dict[str, Any], alternative: str = "") -> StageCheckpoints:
-    """The trained policy of this run: ``results``' ``cae.checkpoint`` and ``bc.checkpoint``.
+    """The trained policy of this run: ``cae.checkpoint`` and :func:`policy_results`'.
 
     Raises:
         FileNotFoundError: If the run has no trained policy (the message says what to run,
             then ``alternative``).
     """
-    paths = [(results.get(s) or {}).get("checkpoint") for s in ("cae", "bc")]
+    paths = [(results.get("cae") or {}).get("checkpoint"),
+             policy_results(results).get("checkpoint")]
     if not all(paths):
         raise FileNotFoundError(
             "this run has no cae.checkpoint and bc.checkpoint: run the train_cae and "

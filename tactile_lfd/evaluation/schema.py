@@ -144,6 +144,33 @@ class EvalConfig:
     progress: bool = True
 
 
+@dataclass
+class DaggerConfig:
+    """The ``dagger`` stage: interactive correction by the scripted expert (beyond the paper).
+
+    Each round rolls the current policy out on the training task while the scripted
+    expert, shadowing it (:class:`~tactile_lfd.evaluation.oracle.ShadowedAgent`), labels
+    every visited state with its own command; the BC network is then trained again, from
+    scratch, on the demonstrations and every relabelled episode so far
+    (:mod:`tactile_lfd.study.dagger`).
+
+    Attributes:
+        rounds: Rounds of roll-out, relabelling and retraining; 0 (the default): none, the
+            paper's network is evaluated (the stage is skipped).
+        episodes: Policy roll-outs per round, on ``task`` (seeds disjoint from the
+            collection's and the evaluation's).
+        max_epochs: BC epochs of each retraining; ``null``: ``policy.max_epochs`` scaled by
+            demos / (demos + relabelled episodes), as many gradient steps as the paper's
+            training (at least one epoch).
+        workers: Processes for the roll-outs; ``null``: as ``eval.workers=null``.
+    """
+
+    rounds: int = 0
+    episodes: int = 10
+    max_epochs: int | None = None
+    workers: int | None = None
+
+
 def register_eval_configs(cs: ConfigStore) -> None:
     """Store the ``eval`` group's schema in ``cs``."""
     cs.store(group="eval", name="eval_schema", node=EvalConfig)

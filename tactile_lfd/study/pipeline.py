@@ -8,13 +8,15 @@ rewritten atomically after every stage, so an interrupted run keeps what finishe
 stage that fails adds ``error`` (``stage``, ``type``, ``message``) before the error goes on.
 
 ``stage=null`` (the default) runs the study: ``collect``, ``preprocess``, ``train_cae``,
-``train_bc``, ``evaluate``, ``saliency``, ``report``. ``import`` (real recordings ->
-episodes) and ``preview`` (the reference roll-and-lift, recorded) run only when named. A
+``train_bc``, ``dagger`` (skipped unless ``dagger.rounds`` > 0: then the evaluation and
+the saliency use its corrected network), ``evaluate``, ``saliency``, ``report``.
+``import`` (real recordings -> episodes) and ``preview`` (the reference roll-and-lift,
+recorded) run only when named. A
 stage that needs an earlier one's results (``train_bc`` needs ``cae``) must run in the same
 job. A job whose ``eval.agent`` is not the learned policy (``expert``, ``replay``,
 ``mean_replay``) skips the stages that only build or analyse the policy (``preprocess``,
-``train_cae``, ``train_bc``, ``saliency``), selected or not: ``stages.<name>.skipped`` says
-why. So a sweep's floor and ceiling jobs train nothing.
+``train_cae``, ``train_bc``, ``dagger``, ``saliency``), selected or not:
+``stages.<name>.skipped`` says why. So a sweep's floor and ceiling jobs train nothing.
 """
 
 from __future__ import annotations
@@ -52,12 +54,14 @@ class Stage:
         in_study: Whether ``stage=null`` runs it.
         for_policy: Whether it only builds or analyses the learned policy (skipped when
             ``eval.agent`` is another agent).
+        skip: ``cfg -> reason`` to skip it for (``None``: run it), besides ``for_policy``.
     """
 
     fn: StageFn
     results_key: str
     in_study: bool = True
     for_policy: bool = False
+    skip: Callable[[DictConfig], str | None] | None = None
 
 
 def _require(results: dict[str, Any], key: str, stage: str) -> dict[str, Any]:
@@ -217,13 +221,36 @@ def _train_bc_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
     return _cached(cfg, run_dir, "train_bc", payload, compute, _checkpoint_file("policy"))
 
 
+def _dagger_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
+    """DAgger's rounds from this run's BC network (:mod:`tactile_lfd.study.dagger`)."""
+    from tactile_lfd.models.factory import StageCheckpoints
+    from tactile_lfd.study.dagger import train_rounds
+
+    cae = _require(results, "cae", "dagger")
+    bc = _require(results, "bc", "dagger")
+    demos_path = _processed(results, "dagger", "demos")
+
+    def compute(folder: Path) -> dict[str, Any]:
+        demos, heldout = _bc_demos(cfg, _load(demos_path))
+        start = StageCheckpoints(cae["checkpoint"], bc["checkpoint"])
+        return train_rounds(_resuming(cfg), folder, start, demos, heldout, demos_path.stem)
+
+    payload = stage_keys.dagger_payload(cfg, bc.get("key", bc["checkpoint"]))
+    return _cached(cfg, run_dir, "dagger", payload, compute, _checkpoint_file("policy"))
+
+
+def _no_dagger(cfg: DictConfig) -> str | None:
+    """Why the ``dagger`` stage is skipped (no rounds asked for), or ``None``."""
+    return "dagger.rounds=0" if cfg.dagger.rounds == 0 else None
+
+
 def _evaluate_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
-    from tactile_lfd.evaluation.runner import evaluate_stage
+    from tactile_lfd.evaluation.runner import evaluate_stage, policy_results
     from tactile_lfd.evaluation.schema import agent_kind
 
     kind = agent_kind(cfg)
     if kind.learned:
-        bc = results.get("bc") or {}
+        bc = policy_results(results)
         agent = {"bc": bc.get("key", bc.get("checkpoint"))}
     elif kind.replays_demos:
         agent = {"replay": _replayed_demos(cfg)}
@@ -247,9 +274,10 @@ def _replayed_demos(cfg: DictConfig) -> dict[str, Any]:
 
 
 def _saliency_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
+    from tactile_lfd.evaluation.runner import policy_results
     from tactile_lfd.saliency.stage import saliency_stage
 
-    bc = results.get("bc") or {}  # missing: saliency_stage says what to run
+    bc = policy_results(results)  # missing: saliency_stage says what to run
     payload = stage_keys.saliency_payload(cfg, bc.get("key", bc.get("checkpoint")))
     out = _cached(cfg, run_dir, "saliency", payload,
                   lambda folder: saliency_stage(cfg, folder, results))
@@ -276,6 +304,7 @@ STAGES: dict[str, Stage] = {
     "preprocess": Stage(_preprocess_stage, "preprocess", for_policy=True),
     "train_cae": Stage(_train_cae_stage, "cae", for_policy=True),
     "train_bc": Stage(_train_bc_stage, "bc", for_policy=True),
+    "dagger": Stage(_dagger_stage, "dagger", for_policy=True, skip=_no_dagger),
     "evaluate": Stage(_evaluate_stage, "eval"),
     "saliency": Stage(_saliency_stage, "saliency", for_policy=True),
     "report": Stage(_report_stage, "report"),
@@ -315,22 +344,25 @@ def run_stages(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     results: dict[str, Any] = {"stages": {}, "config": config}
     agent = agent_kind(cfg)
     for name in selected_stages(cfg.stage):
-        if STAGES[name].for_policy and not agent.learned:
-            reason = f"eval.agent={agent.value} needs no learned policy"
+        stage = STAGES[name]
+        reason = (f"eval.agent={agent.value} needs no learned policy"
+                  if stage.for_policy and not agent.learned else
+                  stage.skip(cfg) if stage.skip is not None else None)
+        if reason is not None:
             log.info("stage %s skipped: %s", name, reason)
             results["stages"][name] = {"seconds": 0.0, "cached": False, "skipped": reason}
             continue
         log.info("stage %s", name)
         start = time.perf_counter()
         try:
-            out = STAGES[name].fn(cfg, run_dir, results)
+            out = stage.fn(cfg, run_dir, results)
         except Exception as error:
             results["error"] = {"stage": name, "type": type(error).__name__,
                                 "message": str(error)}
             write_json_atomic(run_dir / "results.json", results)
             raise
         cached = bool(out.pop("cached", False))
-        results[STAGES[name].results_key] = out
+        results[stage.results_key] = out
         results["stages"][name] = {"seconds": time.perf_counter() - start, "cached": cached}
         write_json_atomic(run_dir / "results.json", results)
     return results

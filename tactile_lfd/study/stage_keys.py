@@ -18,6 +18,7 @@ RUNTIME_ONLY = {
     "train": ("resume", "num_workers", "latent_cache_dir"),
     "trainer": ("enable_progress_bar", "enable_model_summary", "log_every_n_steps"),
     "eval": ("workers", "start_method", "torch_threads", "progress"),
+    "dagger": ("workers",),
 }
 """Keys of a section that change how a stage runs or what it displays, not what it computes
 (``trainer.log_every_n_steps`` only thins the logged training curve)."""
@@ -70,6 +71,24 @@ def bc_payload(cfg: DictConfig, cae_key: str, demos_key: str) -> dict[str, Any]:
         "cae": cae_key,
         "demos": demos_key,
         **training(cfg),
+    }
+
+
+def dagger_payload(cfg: DictConfig, bc_key: str) -> dict[str, Any]:
+    """DAgger's: ``dagger``, the network it starts from, its expert, the simulation.
+
+    The BC key holds the training settings and the demonstrations; the roll-outs' seeds
+    add ``data.seed``, their recordings ``data.compression`` and ``collect``'s
+    ``record_privileged``.
+    """
+    return {
+        "dagger": section(cfg, "dagger"),
+        "bc": bc_key,
+        "demonstrator": section(cfg, "demonstrator"),
+        "data_seed": cfg.data.seed,
+        "compression": cfg.data.compression,
+        "record_privileged": cfg.collect.record_privileged,
+        **simulation(cfg),
     }
 
 

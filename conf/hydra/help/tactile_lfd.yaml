@@ -19,6 +19,7 @@ template: |
     preprocess  sync, filters, binary tactile images, SSIM -> processed datasets
     train_cae   the tactile autoencoder (encoder)
     train_bc    the behaviour-cloning network (fusion + policy head)
+    dagger      beyond the paper: expert-relabelled roll-outs, BC retrained (dagger.rounds>0)
     evaluate    closed-loop trials in the sim task (eval.protocols)
     saliency    modality weights along closed-loop rollouts
     report      the run's results as report.html / report.md
