@@ -61,3 +61,29 @@ def test_a_slower_actor_leaves_the_expert_in_the_approach_but_not_by_touch(compo
     rollout(env, agent, seed=3)
     summary = agent.summary()
     assert summary["position_mm"]["approach"] > 1.0  # a timing difference: not a divergence
+
+
+@pytest.mark.e2e
+def test_an_anchored_expert_labels_the_correction_from_the_actors_tips(compose_cfg):
+    """A faster-closing actor: the free shadow lags millimetres behind, the anchored one
+    stays within a step's difference of closing (DAgger's labels)."""
+    cfg = compose_cfg("tactile.width=64", "tactile.height=64")
+    speed = cfg.demonstrator.params.close_speed
+    fast = compose_cfg("tactile.width=64", "tactile.height=64",
+                       values={"demonstrator.params.close_speed": 2 * speed})
+    press = {}
+    for anchored in (False, True):
+        agent = ShadowedAgent(expert_agent(fast), expert_agent(cfg), control_dt(cfg), anchored)
+        rollout(make_env(cfg, time_limit=2.5), agent, seed=3)
+        press[anchored] = [gap for phase, gap, _ in agent.trace if phase == "close"]
+    assert max(press[False]) > 3.0
+    step_mm = 1e3 * speed * 1.25 * control_dt(cfg)  # fastest tempo
+    assert max(press[True]) < step_mm + 0.5  # a step's difference, plus the tremor's
+    assert agent.label is not None and agent.label.shape == (12,)
+
+
+def test_only_the_scripted_expert_can_be_anchored(compose_cfg):
+    cfg = compose_cfg()
+    explorer = expert_agent(compose_cfg("demonstrator=random_contact"))
+    with pytest.raises(ValueError, match="cannot be anchored.*demonstrator=scripted"):
+        ShadowedAgent(expert_agent(cfg), explorer, control_dt(cfg), anchored=True)

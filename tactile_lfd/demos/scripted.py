@@ -184,6 +184,24 @@ class ScriptedDemonstrator:
         self.label = command
         return command + self._noise()
 
+    def anchor(self, action: np.ndarray) -> None:
+        """Take ``action`` ``(12,)``, another agent's last command, as its own last command.
+
+        The tips' distances along the closing axis and their height (less each tip's felt
+        desk offset) become the action's; the grasp frame's centre, yaw and roll, the
+        phase and its plan stay the expert's. So its next command is the correction it
+        would make from where that agent put the tips (DAgger's anchored oracle,
+        :class:`~tactile_lfd.evaluation.oracle.ShadowedAgent`). A planned phase starts its
+        plan from there.
+        """
+        positions, _ = side_poses(action)
+        axis = self._cmd.closing_axis[:2]
+        left = float(np.dot(self._cmd.centre - positions[0, :2], axis))
+        right = float(np.dot(positions[1, :2] - self._cmd.centre, axis))
+        z = float(np.mean([positions[0, 2] - self._z_offsets["left"],
+                           positions[1, 2] - self._z_offsets["right"]]))
+        self._cmd = replace(self._cmd, left=left, right=right, z=z)
+
     # --- phases -------------------------------------------------------------------------
 
     def _approach(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:

@@ -52,6 +52,10 @@ class ShadowedAgent(Agent):
         actor: The agent that drives the robot.
         shadow: The scripted expert (its commands are never executed).
         control_dt: Seconds per control step.
+        anchored: Before each step, the shadow takes the actor's last command as its own
+            (``ScriptedDemonstrator.anchor``), so its command is the correction it would
+            make from the actor's tips (DAgger's labels); ``False``: it integrates its own
+            commands (the diagnosis of ``eval.oracle``, module docstring).
 
     Attributes:
         label: ``(12,)`` the command the shadow meant at the last step (before any execution
@@ -59,8 +63,14 @@ class ShadowedAgent(Agent):
             training label (DAgger's relabelling, :mod:`tactile_lfd.study.dagger`).
     """
 
-    def __init__(self, actor: Agent, shadow: ExpertAgent, control_dt: float) -> None:
-        self.actor, self.shadow, self.dt = actor, shadow, control_dt
+    def __init__(
+        self, actor: Agent, shadow: ExpertAgent, control_dt: float, anchored: bool = False
+    ) -> None:
+        if anchored and not hasattr(shadow.demonstrator, "anchor"):
+            raise ValueError(f"the demonstrator {shadow.demonstrator.name!r} cannot be "
+                             "anchored to another agent's commands: use demonstrator=scripted")
+        self.actor, self.shadow, self.dt, self.anchored = actor, shadow, control_dt, anchored
+        self._last: np.ndarray | None = None
         self.name = actor.name
         self.trace: list[tuple[str, float, float]] = []
         self.label: np.ndarray | None = None
@@ -75,10 +85,14 @@ class ShadowedAgent(Agent):
         self.shadow.reset(observation, seed)
         self.trace = []
         self.label = None
+        self._last = None
 
     def act(self, observation: Observation) -> np.ndarray:
         """The actor's command; the shadow's is recorded beside it."""
         command = np.asarray(self.actor.act(observation), dtype=float)
+        if self.anchored and self._last is not None:
+            self.shadow.demonstrator.anchor(self._last)
+        self._last = command
         oracle = np.asarray(self.shadow.act(observation), dtype=float)
         meant = getattr(self.shadow.demonstrator, "label", None)
         self.label = oracle if meant is None else np.asarray(meant, dtype=float)

@@ -8,7 +8,9 @@ policy acts; the scripted expert, wrapped with it in a
 :class:`~tactile_lfd.evaluation.oracle.ShadowedAgent`, sees the same observations (and the
 scene once, at the reset, as when it demonstrates), and the command it means at every
 step is recorded as the episode's :data:`~tactile_lfd.data.preprocess.LABEL` stream, which
-preprocessing takes as the training target. Every roll-out is kept, whatever its outcome:
+preprocessing takes as the training target; with ``dagger.anchored`` (the default) the
+expert first takes the policy's last command as its own, so each label is the correction
+it would make from where the policy put the tips. Every roll-out is kept, whatever its outcome:
 a failed one holds the corrections most needed. Episodes already in the folder are not
 recorded again (an interrupted round resumes).
 """
@@ -81,7 +83,8 @@ def _relabeller(context: tuple[DictConfig | dict[str, Any], PolicyWeights]) -> t
     cfg, weights = context
     if not isinstance(cfg, DictConfig):
         cfg = OmegaConf.create(cfg)
-    agent = ShadowedAgent(policy_agent(cfg, weights), expert_agent(cfg), control_dt(cfg))
+    agent = ShadowedAgent(policy_agent(cfg, weights), expert_agent(cfg), control_dt(cfg),
+                          anchored=cfg.dagger.anchored)
     return cfg, agent
 
 

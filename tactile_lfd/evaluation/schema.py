@@ -163,12 +163,17 @@ class DaggerConfig:
             demos / (demos + relabelled episodes), as many gradient steps as the paper's
             training (at least one epoch).
         workers: Processes for the roll-outs; ``null``: as ``eval.workers=null``.
+        anchored: The expert takes the policy's last command as its own before each label
+            (the correction from where the policy is); ``false``: it integrates its own
+            commands, as the ``eval.oracle`` diagnosis does (its closing, for one, then runs
+            at its own pace, and its labels lag or lead the policy's tips).
     """
 
     rounds: int = 0
     episodes: int = 10
     max_epochs: int | None = None
     workers: int | None = None
+    anchored: bool = True
 
 
 def register_eval_configs(cs: ConfigStore) -> None:
