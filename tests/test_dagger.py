@@ -10,6 +10,7 @@ from tactile_lfd.demos.collect import episode_seed
 from tactile_lfd.evaluation import seeds
 from tactile_lfd.evaluation.relabel import DEMONSTRATOR, relabel_seed
 from tactile_lfd.evaluation.runner import policy_results
+from tactile_lfd.report.writer import write_report
 from tactile_lfd.study.dagger import round_epochs
 from tactile_lfd.study.pipeline import run_stages
 
@@ -75,6 +76,10 @@ def test_two_rounds_relabel_retrain_and_resume_from_the_cache(compose_cfg, tmp_p
     assert np.isfinite(meant).all()
     # the policy acted and the expert labelled: the two command streams are not the same
     assert np.abs(executed - meant).max() > 1e-3
+
+    markdown = write_report(tmp_path / "run")[1].read_text()
+    assert "DAgger rounds" in markdown
+    assert f"policy (learned + DAgger, {dagger['labels']} expert labels)" in markdown
 
     again = run_stages(cfg, tmp_path / "run2")
     assert again["stages"]["dagger"]["cached"] is True

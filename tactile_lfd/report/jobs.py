@@ -72,9 +72,15 @@ class Job:
 
     @property
     def agent_label(self) -> str:
-        """``"replay (blind floor)"``, ``"policy (learned)"``; ``"-"`` if unknown."""
+        """``"replay (blind floor)"``, ``"policy (learned)"``; ``"-"`` if unknown.
+
+        A policy corrected by the ``dagger`` stage says so, with the expert labels it used.
+        """
         if self.agent is None:
             return "-"
+        labels = (self.results.get("dagger") or {}).get("labels")
+        if self.agent == "policy" and labels:
+            return f"policy (learned + DAgger, {labels} expert labels)"
         role = AGENT_ROLES.get(self.agent)
         return f"{self.agent} ({role})" if role else self.agent
 

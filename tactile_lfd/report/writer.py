@@ -133,6 +133,17 @@ def oracle_table(jobs: Sequence[Job], protocols: Sequence[str]) -> Table:
                   "median time (s)"], rows)
 
 
+def dagger_table(jobs: Sequence[Job]) -> Table:
+    """One row per DAgger round of each job that ran one: its roll-outs, labels, retraining."""
+    rows = [
+        [job.label, str(r["round"]), f"{r['successes']}/{r['episodes']}", str(r["labels"]),
+         str(r["relabelled_episodes"]), str(r["epochs"]), f"{r['val_loss']:.4g}"]
+        for job in jobs for r in (job.results.get("dagger") or {}).get("rounds", [])
+    ]
+    return Table(["job", "round", "roll-outs grasped", "expert labels",
+                  "relabelled episodes trained on", "epochs", "bc val_loss"], rows)
+
+
 def errors_table(jobs: Sequence[Job]) -> Table:
     """One row per failed job: the stage, the error type and message."""
     rows = [
@@ -187,6 +198,10 @@ def build_blocks(jobs: Sequence[Job], root: Path, files: Path) -> list[Block]:
             blocks += [Heading("Where the agent leaves the expert (eval.oracle)"),
                        Image(oracle, f"{REPORT_FILES}/oracle.png", "expert shadow"),
                        oracle_table(jobs, protocols)]
+    dagger = dagger_table(jobs)
+    if dagger.rows:
+        blocks += [Heading("DAgger rounds (beyond the paper: the expert relabels roll-outs)"),
+                   dagger]
     details = [b for job in jobs for b in job_blocks(job, root, files)]
     if details:
         blocks += [Heading("Training curves, figures and videos"), *details]
