@@ -33,6 +33,8 @@ COLLECT_KEYS = {
     "cae_trial": ("explorer", "cae_trial_time", "cae_objects", "record_privileged"),
 }
 """The ``collect`` settings each kind's episodes depend on."""
+DATA_KEYS = ("seed", "compression")
+"""The ``data`` settings both kinds' episodes depend on."""
 HELDOUT_START = 1000
 """Index of the first held-out demonstration (``demo_1000``): apart from training demos."""
 
@@ -48,12 +50,22 @@ def fingerprint(cfg: DictConfig, kind: str) -> str:
     """
     resolved = OmegaConf.to_container(cfg, resolve=True)
     payload = {key: resolved.get(key) for key in SETTINGS_KEYS}
-    payload["data"] = {k: resolved["data"][k] for k in ("seed", "compression")}
+    payload["data"] = {k: resolved["data"][k] for k in DATA_KEYS}
     payload["collect"] = {k: resolved["collect"][k] for k in COLLECT_KEYS[kind]}
     if kind == "demo":
         payload["demonstrator"] = resolved["demonstrator"]
     payload["simulation_revision"] = SIMULATION_REVISION
     return config_key(payload)
+
+
+def fingerprint_keys(kind: str) -> list[str]:
+    """The config keys :func:`fingerprint` hashes for ``kind``, dotted (``data.seed``, ...).
+
+    What a folder's name stands for: two jobs share a folder when these agree.
+    """
+    return [*(f"data.{k}" for k in DATA_KEYS), *SETTINGS_KEYS,
+            *(f"collect.{k}" for k in COLLECT_KEYS[kind]),
+            *(["demonstrator"] if kind == "demo" else []), "the simulation's revision"]
 
 
 def dataset_dirs(cfg: DictConfig) -> tuple[Path, Path]:

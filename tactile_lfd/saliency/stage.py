@@ -171,7 +171,8 @@ def saliency_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> d
         FileNotFoundError: If the run has no trained policy (``train_cae``, ``train_bc``).
     """
     s = cfg.saliency
-    checkpoints = run_checkpoints(results, "(e.g. stage=[train_cae,train_bc,saliency])")
+    checkpoints = run_checkpoints(
+        results, "(e.g. stage=[collect,preprocess,train_cae,train_bc,saliency])")
     agent = AttributingAgent(policy_agent(cfg, checkpoints), s.attribution)
     run_dir = Path(run_dir)
     (run_dir / "saliency").mkdir(parents=True, exist_ok=True)

@@ -10,18 +10,24 @@ stage that fails adds ``error`` (``stage``, ``type``, ``message``) before the er
 ``stage=null`` (the default) runs the study: ``collect``, ``preprocess``, ``train_cae``,
 ``train_bc``, ``evaluate``, ``saliency``, ``report``. ``import`` (real recordings ->
 episodes) and ``preview`` (the reference roll-and-lift, recorded) run only when named. A
-stage that needs an earlier one's results (``train_bc`` needs ``cae``) must run in the same
-job. A job whose ``eval.agent`` is not the learned policy (``expert``, ``replay``,
-``mean_replay``) skips the stages that only build or analyse the policy (``preprocess``,
-``train_cae``, ``train_bc``, ``saliency``), selected or not: ``stages.<name>.skipped`` says
-why. So a sweep's floor and ceiling jobs train nothing.
+stage that needs an earlier one's results (:attr:`Stage.needs`: ``train_bc`` needs
+``preprocess`` and ``train_cae``) must run in the same job: a selection that lacks one
+fails before any stage runs, with a :class:`MissingInputError` naming a command that runs
+(:func:`hint`; the earlier stages' artifacts are cached, so naming them again reuses them).
+``preprocess`` reads what ``collect`` recorded in the keyed folders; without it, it fails
+naming the folder, the settings that key it and the command that records it. A job whose
+``eval.agent`` is not the learned policy (``expert``, ``replay``, ``mean_replay``) skips the
+stages that only build or analyse the policy (``preprocess``, ``train_cae``, ``train_bc``,
+``saliency``), selected or not: ``stages.<name>.skipped`` says why. So a sweep's floor and
+ceiling jobs train nothing.
 """
 
 from __future__ import annotations
 
 import logging
+import shlex
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -52,21 +58,111 @@ class Stage:
         in_study: Whether ``stage=null`` runs it.
         for_policy: Whether it only builds or analyses the learned policy (skipped when
             ``eval.agent`` is another agent).
+        needs: The stages whose results of the same job it reads (for the learned policy:
+            with another agent the ``for_policy`` ones are not needed).
     """
 
     fn: StageFn
     results_key: str
     in_study: bool = True
     for_policy: bool = False
+    needs: tuple[str, ...] = ()
 
 
-def _require(results: dict[str, Any], key: str, stage: str) -> dict[str, Any]:
-    """The results of an earlier stage of this run, or an error saying which to run."""
+COMMAND = "tactile-lfd"
+"""The command a hint names (``python run.py`` and ``python -m tactile_lfd`` are the same)."""
+
+
+class MissingInputError(FileNotFoundError):
+    """A stage's input is missing: an earlier stage's results, or the collected episodes.
+
+    Args:
+        stage: The stage that cannot run.
+        message: What is missing and the command that provides it.
+    """
+
+    def __init__(self, stage: str, message: str) -> None:
+        super().__init__(message)
+        self.stage = stage
+
+
+def needed(name: str, learned: bool = True) -> list[str]:
+    """The stages ``name`` needs in its job, directly or through another, in pipeline order.
+
+    Args:
+        name: A stage.
+        learned: Whether ``eval.agent`` is the learned policy; if not, the ``for_policy``
+            stages are skipped and needed by none.
+    """
+    found: set[str] = set()
+    todo = list(STAGES[name].needs)
+    while todo:
+        other = todo.pop()
+        if other not in found and (learned or not STAGES[other].for_policy):
+            found.add(other)
+            todo += STAGES[other].needs
+    return [n for n in STAGES if n in found]
+
+
+def job_overrides() -> list[str]:
+    """The running Hydra job's command-line (and sweep) overrides; none outside a job."""
+    from hydra.core.hydra_config import HydraConfig
+
+    return list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
+
+
+def hint(cfg: DictConfig, names: Iterable[str], overrides: Sequence[str] | None = None) -> str:
+    """A command that runs the stages ``names`` with every stage they need.
+
+    The stages needed (:func:`needed`) are added, and ``collect`` before ``preprocess`` for
+    simulated data (it records only the episodes missing, so it costs nothing when they are
+    there); the job's overrides follow (but ``stage``), so the command composes the same
+    config: the same keyed folders and cached artifacts.
+
+    Args:
+        cfg: The composed config.
+        names: The stages to run.
+        overrides: The job's overrides; ``None``: :func:`job_overrides`.
+
+    Returns:
+        E.g. ``tactile-lfd 'stage=[collect,preprocess,train_cae,train_bc]' seed=1``.
+    """
+    chosen = set(names)
+    for name in list(chosen):
+        chosen.update(needed(name))
+    if "preprocess" in chosen and cfg.data.source == "sim":
+        chosen.add("collect")
+    stage = f"stage=[{','.join(n for n in STAGES if n in chosen)}]"
+    given = job_overrides() if overrides is None else overrides
+    others = [o for o in given if o.split("=", 1)[0].lstrip("+~") != "stage"]
+    return shlex.join([COMMAND, stage, *others])
+
+
+def check_inputs(cfg: DictConfig, names: Sequence[str], learned: bool) -> None:
+    """Fail, before any stage runs, if a selected stage needs one that is not selected.
+
+    Raises:
+        MissingInputError: For the first such stage, naming what it needs and :func:`hint`.
+    """
+    for name in names:
+        missing = [n for n in needed(name, learned) if n not in names]
+        if missing:
+            raise MissingInputError(name, _needs_message(cfg, name, missing, names))
+
+
+def _needs_message(cfg: DictConfig, stage: str, missing: Sequence[str],
+                   names: Iterable[str]) -> str:
+    other_agents = " (or evaluate another agent: eval.agent=expert)" if stage == "evaluate" else ""
+    return (f"stage {stage} needs the results of {', '.join(missing)} in the same job (a "
+            f"job does not read another's results; their artifacts are cached, so running "
+            f"them again reuses them): run {hint(cfg, names)}{other_agents}")
+
+
+def _require(cfg: DictConfig, results: dict[str, Any], stage: str, other: str) -> dict[str, Any]:
+    """The results of the earlier stage ``other`` of this run, or an error saying what to run."""
+    key = STAGES[other].results_key
     if key not in results:
-        raise ValueError(
-            f"stage {stage} needs the results of stage {key!r} in this run: run them "
-            f"together, e.g. stage=[{key},{stage}]"
-        )
+        raise MissingInputError(stage, _needs_message(cfg, stage, [other], [stage]))
     return results[key]
 
 
@@ -96,7 +192,12 @@ DATASETS = {"demos": "demo", "cae_trials": "cae_trial"}
 
 
 def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
-    """Both datasets' episodes that the config names, processed (none named: ``None``)."""
+    """Both datasets' episodes that the config names, processed (none named: ``None``).
+
+    Raises:
+        MissingInputError: If a dataset's folder holds none of the episodes the config names
+            (:func:`_uncollected`).
+    """
     from tactile_lfd.data.layout import dataset_dirs, dataset_names
     from tactile_lfd.data.preprocess import preprocess_dataset
     from tactile_lfd.data.processed import read_info
@@ -107,6 +208,7 @@ def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -
         if names == []:
             out[name] = None
             continue
+        _uncollected(cfg, kind, src, names)
         path, cached = preprocess_dataset(src, cfg.preprocess, cfg.data.cache_dir, names,
                                           cfg.data.lock_timeout, progress=cfg.collect.progress)
         out[name] = {"path": str(path), "skipped": read_info(path).get("skipped", [])}
@@ -114,13 +216,43 @@ def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -
     return out
 
 
-def _processed(results: dict[str, Any], stage: str, name: str) -> Path:
+def _uncollected(cfg: DictConfig, kind: str, src: Path, names: Sequence[str] | None) -> None:
+    """Fail if ``src`` holds none of the episodes ``names`` (all, for ``None``).
+
+    Raises:
+        MissingInputError: Naming the folder; for simulated data the settings that key it
+            and the command that records it, for recorded data the one that imports it.
+    """
+    from tactile_lfd.data.dataset import Dataset
+    from tactile_lfd.data.layout import PREFIX, fingerprint_keys
+
+    held = {*Dataset(src).names(), *(p.stem for p in src.glob("*.h5"))} if src.is_dir() else set()
+    if held if names is None else held & set(names):
+        return
+    if names is None:
+        raise MissingInputError("preprocess", (
+            f"stage preprocess: {src} holds no episode (data.source={cfg.data.source}): import "
+            f"the recordings there with {COMMAND} stage=import importer.src=PATH "
+            f"importer.dst={src}"))
+    what = f"none of the {len(names)} {PREFIX[kind]} episodes the config names ({names[0]}, ...)"
+    others = sorted(p.name for p in src.parent.iterdir() if p.is_dir()) if src.parent.is_dir() \
+        else []
+    elsewhere = (f"; {src.parent} holds the folders of other settings: {others}" if others
+                 else "")
+    raise MissingInputError("preprocess", (
+        f"stage preprocess: {src} holds {what}: record them with "
+        f"{hint(cfg, ['collect', 'preprocess'])}, or use the settings they were recorded "
+        f"with. The folder's name is the fingerprint of "
+        f"{', '.join(fingerprint_keys(kind))} (not the counts){elsewhere}"))
+
+
+def _processed(cfg: DictConfig, results: dict[str, Any], stage: str, name: str) -> Path:
     """The processed dataset ``name`` of this run (its file stem is its key).
 
     Raises:
         ValueError: If the config names no episode of it (``data.num_cae_trials=0``).
     """
-    processed = _require(results, "preprocess", stage)[name]
+    processed = _require(cfg, results, stage, "preprocess")[name]
     if processed is None:
         count = "num_cae_trials" if name == "cae_trials" else "num_demos"
         raise ValueError(f"stage {stage} needs {name}, but the config names none "
@@ -169,7 +301,7 @@ def _resuming(cfg: DictConfig) -> DictConfig:
 def _train_cae_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.models.training import train_cae
 
-    paths = {kind: _processed(results, "train_cae", name)
+    paths = {kind: _processed(cfg, results, "train_cae", name)
              for name, kind in DATASETS.items() if kind in cfg.encoder.kinds}
 
     def compute(folder: Path) -> dict[str, Any]:
@@ -203,8 +335,8 @@ def _train_bc_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
     from tactile_lfd.models.factory import load_encoder
     from tactile_lfd.models.training import train_bc
 
-    cae = _require(results, "cae", "train_bc")
-    demos_path = _processed(results, "train_bc", "demos")
+    cae = _require(cfg, results, "train_bc", "train_cae")
+    demos_path = _processed(cfg, results, "train_bc", "demos")
 
     def compute(folder: Path) -> dict[str, Any]:
         demos, heldout = _bc_demos(cfg, _load(demos_path))
@@ -274,10 +406,12 @@ STAGES: dict[str, Stage] = {
     "preview": Stage(_preview_stage, "preview", in_study=False),
     "collect": Stage(_collect_stage, "collect"),
     "preprocess": Stage(_preprocess_stage, "preprocess", for_policy=True),
-    "train_cae": Stage(_train_cae_stage, "cae", for_policy=True),
-    "train_bc": Stage(_train_bc_stage, "bc", for_policy=True),
-    "evaluate": Stage(_evaluate_stage, "eval"),
-    "saliency": Stage(_saliency_stage, "saliency", for_policy=True),
+    "train_cae": Stage(_train_cae_stage, "cae", for_policy=True, needs=("preprocess",)),
+    "train_bc": Stage(_train_bc_stage, "bc", for_policy=True,
+                      needs=("preprocess", "train_cae")),
+    "evaluate": Stage(_evaluate_stage, "eval", needs=("train_cae", "train_bc")),
+    "saliency": Stage(_saliency_stage, "saliency", for_policy=True,
+                      needs=("train_cae", "train_bc")),
     "report": Stage(_report_stage, "report"),
 }
 
@@ -314,7 +448,13 @@ def run_stages(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     config = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
     results: dict[str, Any] = {"stages": {}, "config": config}
     agent = agent_kind(cfg)
-    for name in selected_stages(cfg.stage):
+    names = selected_stages(cfg.stage)
+    try:
+        check_inputs(cfg, names, agent.learned)
+    except MissingInputError as error:
+        _record_error(results, run_dir, error.stage, error)
+        raise
+    for name in names:
         if STAGES[name].for_policy and not agent.learned:
             reason = f"eval.agent={agent.value} needs no learned policy"
             log.info("stage %s skipped: %s", name, reason)
@@ -325,15 +465,19 @@ def run_stages(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         try:
             out = STAGES[name].fn(cfg, run_dir, results)
         except Exception as error:
-            results["error"] = {"stage": name, "type": type(error).__name__,
-                                "message": str(error)}
-            write_json_atomic(run_dir / "results.json", results)
+            _record_error(results, run_dir, name, error)
             raise
         cached = bool(out.pop("cached", False))
         results[STAGES[name].results_key] = out
         results["stages"][name] = {"seconds": time.perf_counter() - start, "cached": cached}
         write_json_atomic(run_dir / "results.json", results)
     return results
+
+
+def _record_error(results: dict[str, Any], run_dir: Path, stage: str, error: Exception) -> None:
+    """Add the failing stage's ``error`` to ``results`` and write ``results.json``."""
+    results["error"] = {"stage": stage, "type": type(error).__name__, "message": str(error)}
+    write_json_atomic(run_dir / "results.json", results)
 
 
 def summary(results: dict[str, Any]) -> Table:
