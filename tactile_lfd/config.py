@@ -213,11 +213,13 @@ class PreviewConfig:
         frames: PNG snapshots spread over the episode.
         video: Write ``preview.mp4`` (scene camera beside both tactile frames).
         video_fps: The video's frame rate (every ``60 / video_fps``-th control step).
+        progress: Show a progress bar over the episode's control steps.
     """
 
     frames: int = 4
     video: bool = True
     video_fps: int = 30
+    progress: bool = True
 
 
 @dataclass

@@ -16,7 +16,8 @@ too):
   breaks before any task finished could not start its workers: that is an error, never a
   result.
 
-:func:`progress_bar` is the progress display both show.
+:func:`progress_bar` is the progress display both show (and every other long stage;
+:class:`StepBar` counts one episode's control steps in it).
 """
 
 from __future__ import annotations
@@ -139,7 +140,11 @@ def _run_here(
 
 
 def progress_bar(enabled: bool = True) -> Progress:
-    """The progress display of collection and evaluation (a task per bar; ``M/N``, time)."""
+    """The progress display of every long stage (a task per bar; ``M/N``, time).
+
+    Collection, preprocessing, evaluation, the preview and the saliency rollouts show it;
+    ``enabled=False`` (their ``progress`` keys) shows nothing.
+    """
     return Progress(
         "[progress.description]{task.description}",
         BarColumn(),
@@ -147,3 +152,27 @@ def progress_bar(enabled: bool = True) -> Progress:
         TimeElapsedColumn(),
         disable=not enabled,
     )
+
+
+class StepBar:
+    """A bar over one episode's control steps in a :func:`progress_bar` display.
+
+    Args:
+        progress: The display.
+        description: The bar's label.
+        steps: The episode's step limit (``inf``: unknown).
+    """
+
+    def __init__(self, progress: Progress, description: str, steps: float) -> None:
+        self.progress, self.steps = progress, 0
+        self.task = progress.add_task(description, total=steps if steps < float("inf") else None)
+
+    def advance(self) -> None:
+        """Count one control step."""
+        self.steps += 1
+        self.progress.advance(self.task)
+
+    def finish(self, description: str) -> None:
+        """End the bar full at the steps taken (episodes end before their limit), relabelled."""
+        self.progress.update(self.task, total=self.steps, completed=self.steps,
+                             description=description)

@@ -1,6 +1,8 @@
 """The pipeline runner and the preview stage, on the real config and the real task."""
 
 import json
+import logging
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -9,6 +11,7 @@ import cv2
 import pytest
 
 from tactile_lfd.study.pipeline import run_stages, selected_stages, summary
+from tactile_lfd.study.preview import outcome_line
 
 pytestmark = pytest.mark.e2e  # whole stages and multiruns
 
@@ -33,9 +36,12 @@ def test_import_without_source_says_what_is_missing(compose_cfg, tmp_path):
         run_stages(compose_cfg("stage=import"), tmp_path)
 
 
-def test_preview_records_the_roll_and_lift(compose_cfg, tmp_path):
+def test_preview_records_the_roll_and_lift(compose_cfg, tmp_path, capsys):
     cfg = compose_cfg("stage=preview", "preview.frames=2", *SMALL)
     results = run_stages(cfg, tmp_path)
+    steps = results["preview"]["steps"] - 1  # the reset is no step
+    bar = rf"preview: {re.escape(outcome_line(results['preview']))} \S* {steps}/{steps}"
+    assert re.search(bar, capsys.readouterr().out)
     on_disk = json.loads((tmp_path / "results.json").read_text())
     assert on_disk["stages"]["preview"]["seconds"] > 0
     assert on_disk["stages"]["preview"]["cached"] is False
@@ -45,6 +51,17 @@ def test_preview_records_the_roll_and_lift(compose_cfg, tmp_path):
     video = cv2.VideoCapture(preview["video"])
     assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == pytest.approx(preview["steps"] / 2, abs=1)
     assert len(preview["frames"]) == 2 and all(Path(p).is_file() for p in preview["frames"])
+
+
+def test_the_preview_bar_goes_with_its_key_and_the_outcome_is_logged(
+    compose_cfg, tmp_path, capsys, caplog
+):
+    cfg = compose_cfg("stage=preview", "preview.progress=false", "preview.video=false", *SMALL)
+    with caplog.at_level(logging.INFO, logger="tactile_lfd.study.preview"):
+        results = run_stages(cfg, tmp_path)
+    assert "preview" not in capsys.readouterr().out
+    assert results["preview"]["outcome"] == "success"
+    assert "preview: success, max lift " in caplog.text
 
 
 def test_hydra_multirun_writes_one_result_per_job(tmp_path):
@@ -70,3 +87,5 @@ def test_summary_shows_rates_with_intervals_and_losses():
     text = console.export_text()
     assert "3.0 s (cached)" in text and "0.0123" in text
     assert "19/20 = 95% [76%, 99%]" in text
+    console.print(summary({"stages": {}, "preview": {"outcome": "dropped", "max_lift_mm": 12.04}}))
+    assert "failure (dropped), max lift 12.0 mm" in console.export_text()

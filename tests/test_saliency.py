@@ -1,6 +1,7 @@
 """The saliency stage: attribution sums, modality weights, stage segmentation, a real rollout."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -122,13 +123,15 @@ def test_stages_of_a_synthetic_grasp():
     assert stage_means(steps, np.zeros(100, int))["press"] is None
 
 
-@pytest.mark.parametrize("fmt", ["npz", "json"])
+@pytest.mark.parametrize(("fmt", "progress"), [("npz", True), ("json", False)])
 def test_saliency_stage_on_a_policy_rollout_writes_figure_arrays_and_report(
-    compose_cfg, tmp_path, fmt, save_stage_checkpoints
+    compose_cfg, tmp_path, fmt, progress, save_stage_checkpoints, capsys
 ):
-    cfg = compose_cfg(*TINY, f"saliency.format={fmt}", "stage=[saliency,report]")
+    cfg = compose_cfg(*TINY, f"saliency.format={fmt}", f"saliency.progress={progress}",
+                      "stage=[saliency,report]")
     with pytest.raises(FileNotFoundError, match="train_cae"):
         run_stages(cfg, tmp_path)
+    capsys.readouterr()
     torch.manual_seed(0)
     policy = Policy.from_config(cfg)
     # untrained, but its outputs are millimetres about the home pose: the episode runs its course
@@ -140,6 +143,8 @@ def test_saliency_stage_on_a_policy_rollout_writes_figure_arrays_and_report(
     out = saliency_stage(cfg, tmp_path, results)
 
     [episode] = out["episodes"]
+    bar = rf"saliency initial_pose #0: {episode['outcome']} \S* 15/15"  # the rollout's steps
+    assert bool(re.search(bar, capsys.readouterr().out)) is progress
     assert episode["seed"] not in {spec.seed for spec in plan(cfg)}  # not an eval episode
     assert episode["seed"] == saliency_specs(cfg)[0].seed and episode["steps"] == 15
     png = tmp_path / episode["figure"]

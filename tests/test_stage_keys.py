@@ -3,7 +3,7 @@
 import pytest
 
 from tactile_lfd.data.artifacts import config_key
-from tactile_lfd.study.stage_keys import bc_payload, cae_payload
+from tactile_lfd.study.stage_keys import bc_payload, cae_payload, eval_payload, saliency_payload
 
 DATASETS = {"cae_trial": "trials-key", "demo": "demos-key"}
 DISPLAY = (
@@ -46,3 +46,14 @@ def test_settings_of_the_cae_change_its_key(compose_cfg, default_keys, override)
 def test_settings_of_bc_change_its_key(compose_cfg, default_keys):
     cae, bc = keys(compose_cfg("trainer=cpu", "policy.max_epochs=3"))
     assert cae == default_keys[0] and bc != default_keys[1]
+
+
+def test_progress_bars_keep_the_rollout_keys(compose_cfg):
+    def rollout_keys(cfg) -> tuple[str, str]:
+        return (config_key(eval_payload(cfg, {"bc": "bc-key"})),
+                config_key(saliency_payload(cfg, "bc-key")))
+
+    quiet = compose_cfg("eval.progress=false", "saliency.progress=false",
+                        "preview.progress=false", "collect.progress=false")
+    assert rollout_keys(quiet) == rollout_keys(compose_cfg())
+    assert rollout_keys(compose_cfg("saliency.episodes=3"))[1] != rollout_keys(quiet)[1]

@@ -64,6 +64,8 @@ class SaliencyConfig:
             feature of each group) or ``minmax`` (over the episode).
         format: ``npz`` or ``json`` for the per-step arrays.
         stages: The stage segmentation's thresholds.
+        progress: Show a progress bar per rollout (its control steps); not part of the
+            stage's cache key.
     """
 
     episodes: int = 2
@@ -73,6 +75,7 @@ class SaliencyConfig:
     normalization: Normalization = Normalization.none
     format: ArrayFormat = ArrayFormat.npz
     stages: StageThresholds = field(default_factory=StageThresholds)
+    progress: bool = True
 
 
 def register_saliency_configs(cs: ConfigStore) -> None:

@@ -20,7 +20,8 @@ with seeds of their own (``saliency.seed``, tagged ``saliency/<protocol>``), nev
 Per episode ``i``, under ``<run_dir>/saliency/``: ``saliency_<protocol>_<i>.png`` (the
 figure, :func:`~tactile_lfd.saliency.figure.saliency_figure`) and
 ``saliency_<protocol>_<i>.npz`` (or ``.json``) with the per-step arrays of
-:func:`record_episode`. ``results.json``'s ``saliency`` entry: the settings, the mean
+:func:`record_episode`; a progress bar per rollout counts its control steps
+(``saliency.progress``). ``results.json``'s ``saliency`` entry: the settings, the mean
 ``W_i`` per stage over every episode's steps (``null`` for a stage no rollout reached), and
 per episode its outcome, stage spans, mean ``W_i`` per stage and files (relative to the run
 directory).
@@ -36,6 +37,7 @@ from typing import Any
 import dm_env
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
+from rich.progress import Progress
 
 from tactile_lfd.demos.base import Observation, rollout
 from tactile_lfd.demos.factory import control_dt
@@ -58,6 +60,7 @@ from tactile_lfd.saliency.grasp_stages import segment, spans, stage_means
 from tactile_lfd.saliency.schema import ArrayFormat, AttributionMethod, Normalization
 from tactile_lfd.sim import load
 from tactile_lfd.sim.scene import SIDES
+from tactile_lfd.workers import StepBar, progress_bar
 
 
 class AttributingAgent(Agent):
@@ -114,9 +117,11 @@ def saliency_specs(cfg: DictConfig) -> list[EpisodeSpec]:
 
 
 def record_episode(
-    cfg: DictConfig, spec: EpisodeSpec, agent: AttributingAgent
+    cfg: DictConfig, spec: EpisodeSpec, agent: AttributingAgent, progress: Progress | None = None
 ) -> tuple[dict[str, np.ndarray], str]:
     """Roll ``spec`` out with ``agent`` and assemble its per-step arrays.
+
+    ``progress``, if given, gets a bar over the episode's control steps.
 
     Returns:
         The trace, ``T`` control steps: ``time`` ``(T,)`` s; ``action`` ``(T, 12)``;
@@ -129,14 +134,20 @@ def record_episode(
     """
     env = load(spec.task, seed=spec.seed, tactile=cfg.tactile, robot=cfg.robot, **spec.settings)
     scene: list[tuple[float, bool, list[float]]] = []
+    label = f"saliency {spec.protocol} #{spec.index}"
+    bar = StepBar(progress, label, env.step_limit) if progress is not None else None
 
     def on_step(time_step: dm_env.TimeStep, action: np.ndarray | None) -> None:
         obs = time_step.observation
         scene.append((float(obs["object_pose"][2]),
                       any(env.physics.tip_contacts(side) > 0 for side in SIDES),
                       [float(obs[f"taxel_depth_{side}"].max()) for side in SIDES]))
+        if bar is not None and action is not None:
+            bar.advance()
 
     rollout(env, agent, seed=spec.seed, on_step=on_step)
+    if bar is not None:
+        bar.finish(f"{label}: {env.task.outcome.value}")
     steps = agent.steps
     columns = zip(*scene[: len(steps)], strict=True)
     height, touching, depth = (np.array(column) for column in columns)
@@ -177,8 +188,10 @@ def saliency_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> d
     run_dir = Path(run_dir)
     (run_dir / "saliency").mkdir(parents=True, exist_ok=True)
     episodes, weights, labels = [], [], []
-    for spec in saliency_specs(cfg):
-        trace, outcome = record_episode(cfg, spec, agent)
+    with progress_bar(s.progress) as progress:
+        traces = [(spec, *record_episode(cfg, spec, agent, progress))
+                  for spec in saliency_specs(cfg)]
+    for spec, trace, outcome in traces:
         stem = run_dir / "saliency" / f"saliency_{spec.protocol}_{spec.index}"
         title = (f"{spec.protocol} #{spec.index} (seed {spec.seed}): {outcome}; "
                  f"attribution {AttributionMethod(s.attribution).value}, "

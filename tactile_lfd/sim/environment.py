@@ -47,6 +47,11 @@ class PinchGraspEnvironment(control.Environment):
         """The task (``task.outcome`` tells why an episode ended)."""
         return self._task
 
+    @property
+    def step_limit(self) -> int | float:
+        """The control steps after which the time limit ends an episode (``inf``: none)."""
+        return self._step_limit
+
     def reset(self) -> dm_env.TimeStep:
         """Start a new episode."""
         self.divergence = None

@@ -481,7 +481,7 @@ def _record_error(results: dict[str, Any], run_dir: Path, stage: str, error: Exc
 
 
 def summary(results: dict[str, Any]) -> Table:
-    """A table of what this run measured: stage times, CAE and BC losses, success rates."""
+    """A table of what this run measured: stage times, losses, success rates, the preview."""
     table = Table(title="tactile_lfd results")
     table.add_column("what")
     table.add_column("value", justify="right")
@@ -503,6 +503,10 @@ def summary(results: dict[str, Any]) -> Table:
             f"{entry['successes']}/{entry['episodes']} = {entry['success_rate']:.0%} "
             f"[{low:.0%}, {high:.0%}]",
         )
+    if results.get("preview"):
+        from tactile_lfd.study.preview import outcome_line
+
+        table.add_row("preview", outcome_line(results["preview"]))
     if results.get("report"):
         table.add_row("report", results["report"]["html"])
     return table

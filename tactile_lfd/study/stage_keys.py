@@ -18,6 +18,7 @@ RUNTIME_ONLY = {
     "train": ("resume", "num_workers", "latent_cache_dir"),
     "trainer": ("enable_progress_bar", "enable_model_summary", "log_every_n_steps"),
     "eval": ("workers", "start_method", "torch_threads", "progress"),
+    "saliency": ("progress",),
 }
 """Keys of a section that change how a stage runs or what it displays, not what it computes
 (``trainer.log_every_n_steps`` only thins the logged training curve)."""
