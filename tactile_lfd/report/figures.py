@@ -7,8 +7,10 @@ import io
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -22,27 +24,74 @@ def _png(figure: Figure) -> bytes:
     return buffer.getvalue()
 
 
-def success_rate_chart(jobs: Sequence[Job], protocols: Sequence[str]) -> bytes:
-    """Grouped bars: success rate per protocol, one bar per job, Wilson 95 % error bars."""
-    figure = Figure(figsize=(max(5.0, 1.6 * len(protocols) + 0.3 * len(jobs)), 3.6))
+PAPER_RATE = 0.95
+"""The paper's success rate of the proposed network (real rig, initial poses and unseen
+objects, section IV-F): the dashed line of every success-rate chart."""
+PAPER_LABEL = "paper (real rig): 95 %"
+
+Rate = tuple[float, float, float, int]
+"""One bar: success rate, its 95 % interval's low and high ends, and its episodes ``n``."""
+
+
+def rate_axes(axes: Axes, protocols: Sequence[str], ylabel: str) -> None:
+    """Lay out a success-rate chart: a tick per protocol, 0 to 1, the paper's rate dashed.
+
+    The tick labels sit low enough for the ``n=`` of :func:`rate_bars` above them.
+    """
+    axes.set_xticks(np.arange(len(protocols)), protocols)
+    axes.tick_params(axis="x", pad=28, length=0)
+    axes.set_ylim(0, 1.05)
+    axes.set_ylabel(ylabel)
+    axes.axhline(PAPER_RATE, color="0.25", linestyle="--", linewidth=1, zorder=0.5)
+    axes.text(0.99, PAPER_RATE + 0.01, PAPER_LABEL, transform=axes.get_yaxis_transform(),
+              ha="right", va="bottom", fontsize="small", color="0.25")
+
+
+def rate_bars(axes: Axes, x: np.ndarray, rates: Sequence[Rate | None], width: float,
+              **style: Any) -> None:
+    """Bars at ``x`` with their 95 % error bars, and ``n=<episodes>`` under each bar.
+
+    Args:
+        axes: The chart (laid out by :func:`rate_axes`).
+        x: The bars' centres.
+        rates: Per bar, :data:`Rate` (``None``: no bar).
+        width: The bars' width.
+        **style: More arguments of ``Axes.bar`` (``label``, ``hatch``).
+    """
+    rate, low, high = (np.array([r[k] if r else np.nan for r in rates], dtype=float)
+                       for k in range(3))
+    axes.bar(x, rate, width, yerr=np.stack([rate - low, high - rate]), capsize=3, **style)
+    for centre, r in zip(x, rates, strict=True):
+        if r:
+            axes.text(centre, -0.015, f"n={r[3]}", transform=axes.get_xaxis_transform(),
+                      rotation=90, ha="center", va="top", fontsize=7)
+
+
+def success_rate_figure(jobs: Sequence[Job], protocols: Sequence[str]) -> Figure:
+    """Grouped bars: success rate per protocol, one bar per job, Wilson 95 % error bars.
+
+    Each bar states its episodes (``n=``); the paper's 95 % is the dashed line.
+    """
+    figure = Figure(figsize=(max(5.0, 1.6 * len(protocols) + 0.3 * len(jobs)), 3.8))
     axes = figure.add_subplot()
+    rate_axes(axes, protocols, "success rate (95 % Wilson CI)")
     width = 0.8 / len(jobs)
     x = np.arange(len(protocols))
     for j, job in enumerate(jobs):
         entries = [job.evaluation.get(p) for p in protocols]
-        rates = np.array([e["success_rate"] if e else np.nan for e in entries], dtype=float)
-        low = np.array([e["ci95"][0] if e else np.nan for e in entries], dtype=float)
-        high = np.array([e["ci95"][1] if e else np.nan for e in entries], dtype=float)
-        axes.bar(x + (j - (len(jobs) - 1) / 2) * width, rates, width,
-                 yerr=np.stack([rates - low, high - rates]), capsize=3,
-                 label=job.label if job.agent in (None, "policy") else
-                 f"{job.label} [{job.agent_label}]", hatch="//" if job.seed_independent else None)
-    axes.set_xticks(x, protocols)
-    axes.set_ylim(0, 1.05)
-    axes.set_ylabel("success rate (95 % Wilson CI)")
+        rates = [(e["success_rate"], *e["ci95"], e["episodes"]) if e else None for e in entries]
+        rate_bars(axes, x + (j - (len(jobs) - 1) / 2) * width, rates, width,
+                  label=job.label if job.agent in (None, "policy") else
+                  f"{job.label} [{job.agent_label}]",
+                  hatch="//" if job.seed_independent else None)
     if len(jobs) > 1:
         axes.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
-    return _png(figure)
+    return figure
+
+
+def success_rate_chart(jobs: Sequence[Job], protocols: Sequence[str]) -> bytes:
+    """:func:`success_rate_figure` as PNG bytes."""
+    return _png(success_rate_figure(jobs, protocols))
 
 
 def read_metrics(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:

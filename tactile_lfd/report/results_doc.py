@@ -28,6 +28,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from tactile_lfd.report.figures import rate_axes, rate_bars
 from tactile_lfd.report.jobs import Job, find_jobs
 from tactile_lfd.report.pooling import Pooled, distinct, mean_std, pool
 
@@ -141,27 +142,31 @@ def _save(figure: Figure, path: Path) -> None:
     figure.savefig(path, dpi=110, bbox_inches="tight")
 
 
-def comparison_figure(groups: dict[str, list[Job]], path: Path) -> None:
-    """Grouped bars: pooled success per protocol, one bar per variant, Wilson error bars."""
+def comparison_plot(groups: dict[str, list[Job]]) -> Figure:
+    """Grouped bars: pooled success per protocol, one bar per variant, Wilson error bars.
+
+    Each bar states its pooled episodes (``n=``); the paper's 95 % is the dashed line.
+    """
     floors = floor_groups(groups)
     variants = [v for v in VARIANTS if v in groups] + list(floors)
-    figure = Figure(figsize=(7.5, 3.4))
+    figure = Figure(figsize=(7.5, 3.8))
     axes = figure.add_subplot()
+    rate_axes(axes, PROTOCOLS, "success (seeds pooled, 95 % CI)")
     width = 0.8 / max(1, len(variants))
     for i, variant in enumerate(variants):
         pooled = [pool(groups[variant], p) for p in PROTOCOLS]
-        rates = np.array([p.rate if p else np.nan for p in pooled])
-        low = np.array([p.ci95[0] if p else np.nan for p in pooled])
-        high = np.array([p.ci95[1] if p else np.nan for p in pooled])
+        rates = [(p.rate, *p.ci95, p.episodes) if p else None for p in pooled]
         x = np.arange(len(PROTOCOLS)) + (i - (len(variants) - 1) / 2) * width
-        axes.bar(x, rates, width, yerr=np.stack([rates - low, high - rates]), capsize=3,
-                 label=f"{variant} (floor)" if variant in floors else variant,
-                 hatch="//" if variant in floors else None)
-    axes.set_xticks(np.arange(len(PROTOCOLS)), PROTOCOLS)
-    axes.set_ylim(0, 1.05)
-    axes.set_ylabel("success (seeds pooled, 95 % CI)")
+        rate_bars(axes, x, rates, width,
+                  label=f"{variant} (floor)" if variant in floors else variant,
+                  hatch="//" if variant in floors else None)
     axes.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
-    _save(figure, path)
+    return figure
+
+
+def comparison_figure(groups: dict[str, list[Job]], path: Path) -> None:
+    """Write :func:`comparison_plot` to ``path`` (PNG)."""
+    _save(comparison_plot(groups), path)
 
 
 def efficiency_figure(points: Sequence[tuple[int, Pooled]], protocol: str, path: Path) -> None:

@@ -3,7 +3,8 @@
 Contents: a table of every job's overrides, agent (the learned ``policy``, the ``expert``
 ceiling or a ``replay``/``mean_replay`` blind floor) and results (success rates with Wilson
 95 % intervals per protocol; CAE and BC losses), the same pooled over seeds per variant (for
-a multirun over ``seed``; a seed-independent agent's jobs count once), the jobs that failed
+a multirun over ``seed``; a seed-independent agent's jobs count once), the previews'
+outcomes and lifts (``stage=preview``), the jobs that failed
 and their errors, failure reasons, per-object / per-direction rates, a success-rate bar chart
 with error bars, loss curves from the CSV loggers' ``metrics.csv``, the PNG figures found in
 each job (CAE reconstructions, tactile frames, saliency maps) and links to its videos.
@@ -133,6 +134,16 @@ def oracle_table(jobs: Sequence[Job], protocols: Sequence[str]) -> Table:
                   "median time (s)"], rows)
 
 
+def preview_table(jobs: Sequence[Job]) -> Table:
+    """One row per job that ran ``stage=preview``: its outcome, the object's highest lift."""
+    rows = [
+        [job.name, " ".join(job.overrides) or "-", str(preview["outcome"]),
+         f"{preview['max_lift_mm']:.1f}", str(preview["steps"])]
+        for job in jobs if (preview := job.results.get("preview"))
+    ]
+    return Table(["job", "overrides", "outcome", "max lift (mm)", "steps"], rows)
+
+
 def errors_table(jobs: Sequence[Job]) -> Table:
     """One row per failed job: the stage, the error type and message."""
     rows = [
@@ -170,6 +181,9 @@ def build_blocks(jobs: Sequence[Job], root: Path, files: Path) -> list[Block]:
     blocks: list[Block] = [Heading("Results"), results_table(jobs, protocols)]
     if len({without_seed(j) for j in jobs}) < len(jobs) and protocols:
         blocks += [Heading("By variant, seeds pooled"), pooled_table(jobs, protocols)]
+    previews = preview_table(jobs)
+    if previews.rows:
+        blocks += [Heading("Preview: the reference roll-and-lift"), previews]
     errors = errors_table(jobs)
     if errors.rows:
         blocks += [Heading("Failed jobs"), errors]
