@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import mujoco
 import numpy as np
 import pytest
@@ -58,3 +59,26 @@ def test_video_frame_puts_tactile_frames_beside_the_scene(tmp_path):
     assert frame[:, :64].std() > 0  # the scene is rendered
     with pytest.raises(ValueError, match="cameras: .*scene"):
         video.render_scene(env.physics, camera="side")
+
+
+def test_video_frames_outline_the_object_and_label_the_tactile_frames():
+    env = sim.load("pinch_grasp", seed=0, tactile={"width": 80, "height": 60})
+    observation = env.reset().observation
+    frame = video.video_frame(env.physics, observation, width=320, height=240)
+    plain = video.render_scene(env.physics, 320, 240)
+    segments = env.physics.render(240, 320, camera_id="scene", segmentation=True)
+    vial = segments[..., 0] == env.physics.model.name2id("object", "geom")
+    ring = (frame[:, :320] != plain).any(axis=2)
+    beside = cv2.dilate(vial.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    assert ring.sum() > 0.1 * vial.sum() and not (ring & (vial | ~beside)).any()  # around it
+    assert (frame[:, :320][ring] == video.OUTLINE_RGB).all()
+    colour = np.array(video.OUTLINE_RGB)
+    for region in (plain[ring], plain[vial]):  # what was there: the desk, the tips; the vial
+        assert np.linalg.norm(region - colour, axis=1).mean() > 150  # contrast
+    panels = [cv2.resize(observation[f"tactile_{side}"], (160, 120), interpolation=cv2.INTER_AREA)
+              for side in ("left", "right")]
+    for panel, rows, label in zip(panels, (slice(0, 120), slice(120, 240)),
+                                  video.TACTILE_LABELS, strict=True):
+        np.testing.assert_array_equal(frame[rows, 320:], video.labelled(panel, label))
+        assert (frame[rows, 320:] != panel).any()  # the label is drawn
+    assert video.TACTILE_LABELS == ("left TacTip", "right TacTip")  # left on top
