@@ -22,6 +22,9 @@ template: |
     evaluate    closed-loop trials in the sim task (eval.protocols)
     saliency    modality weights along closed-loop rollouts
     report      the run's results as report.html / report.md
+  A stage runs with those it needs in one job (train_bc: preprocess, train_cae); a selection
+  lacking one fails at once, naming a command that runs. Progress bars: collect.progress
+  (also preprocess), eval.progress, preview.progress, saliency.progress (=false: none).
 
   == Config groups (group=option; default first) ==
     task            pinch_grasp, pinch_grasp_disturbance, pinch_grasp_regrasp
