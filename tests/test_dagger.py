@@ -84,3 +84,14 @@ def test_two_rounds_relabel_retrain_and_resume_from_the_cache(compose_cfg, tmp_p
     again = run_stages(cfg, tmp_path / "run2")
     assert again["stages"]["dagger"]["cached"] is True
     assert again["dagger"]["rounds"] == dagger["rounds"]
+
+
+def test_with_rounds_the_evaluation_needs_the_dagger_stage_in_its_job(compose_cfg, tmp_path):
+    from tactile_lfd.study.pipeline import MissingInputError
+
+    cfg = compose_cfg("stage=[collect,preprocess,train_cae,train_bc,evaluate]",
+                      values={"dagger.rounds": 1})
+    with pytest.raises(MissingInputError, match=r"needs the results of dagger.*"
+                                                r"stage=\[collect,preprocess,train_cae,"
+                                                r"train_bc,dagger,evaluate\]"):
+        run_stages(cfg, tmp_path)
