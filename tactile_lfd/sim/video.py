@@ -3,22 +3,21 @@
 Scene rendering needs OpenGL (headless: ``MUJOCO_GL=egl``, or ``osmesa``, set before
 dm_control is imported); it is used only when asked for. Tactile frames need no GL.
 
-Videos are H.264 in MP4 (:class:`H264Writer`: yuv420p, the index at the front), which
-browsers play inline (the report's video links); the encoder is the ffmpeg that
-``imageio-ffmpeg`` ships, so nothing needs installing beside pip's packages.
+Videos are H.264 in MP4 (:class:`~tactile_lfd.media.H264Writer`, re-exported here: yuv420p,
+the index at the front), which browsers play inline (the report's video links); the encoder
+is the ffmpeg that ``imageio-ffmpeg`` ships, so nothing needs installing beside pip's
+packages.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Generator, Mapping
-from pathlib import Path
-from typing import Any
+from collections.abc import Mapping
 
 import cv2
-import imageio_ffmpeg
 import numpy as np
 
+from tactile_lfd.media import H264Writer as H264Writer
 from tactile_lfd.sim.physics import Physics
 
 SCENE_CAMERA = "scene"
@@ -104,56 +103,3 @@ def video_frame(
         raise KeyError(f"the observation has no {missing}: build the task with render_tactile=True")
     scene = render_scene(physics, width, height)
     return side_by_side(scene, observation["tactile_left"], observation["tactile_right"])
-
-
-class H264Writer:
-    """Appends RGB frames to an H.264 MP4 that browsers play.
-
-    The file is opened at the first frame, whose size every later frame must have; a frame
-    with an odd side is padded by one black row or column (yuv420p needs even sides).
-
-    Args:
-        path: The ``.mp4`` file (its folder is created).
-        fps: Frames per second.
-
-    Attributes:
-        frames: Frames written so far.
-    """
-
-    OUTPUT = ("-movflags", "+faststart", "-preset", "fast", "-crf", "23")
-    """ffmpeg's output options: the index before the frames (playback starts at once)."""
-
-    def __init__(self, path: str | Path, fps: float) -> None:
-        self.path, self.fps = Path(path), float(fps)
-        self.frames = 0
-        self._encoder: Generator[Any, np.ndarray | None, None] | None = None
-
-    def write(self, frame: np.ndarray) -> None:
-        """Append ``frame`` ``(H, W, 3)`` uint8 RGB.
-
-        Raises:
-            OSError: If ffmpeg fails (its message is kept).
-        """
-        frame = np.pad(frame, ((0, frame.shape[0] % 2), (0, frame.shape[1] % 2), (0, 0)))
-        if self._encoder is None:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._encoder = imageio_ffmpeg.write_frames(
-                str(self.path), (frame.shape[1], frame.shape[0]), fps=self.fps,
-                codec="libx264", pix_fmt_out="yuv420p", macro_block_size=2,
-                output_params=list(self.OUTPUT), ffmpeg_log_level="error",
-            )
-            self._encoder.send(None)
-        self._encoder.send(np.ascontiguousarray(frame, dtype=np.uint8))
-        self.frames += 1
-
-    def close(self) -> None:
-        """Finish the file (nothing is written before the first frame)."""
-        if self._encoder is not None:
-            self._encoder.close()
-            self._encoder = None
-
-    def __enter__(self) -> H264Writer:
-        return self
-
-    def __exit__(self, *exc_info: object) -> None:
-        self.close()
