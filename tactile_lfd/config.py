@@ -29,6 +29,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from tactile_lfd.data.schema import (
     DataConfig,
+    ExportConfig,
     ImporterConfig,
     PreprocessConfig,
     register_data_configs,
@@ -64,6 +65,7 @@ class StageName(StrEnum):
     import_ = "import"
     preview = "preview"
     collect = "collect"
+    export = "export"
     preprocess = "preprocess"
     train_cae = "train_cae"
     train_bc = "train_bc"
@@ -113,7 +115,7 @@ NON_NEGATIVE = (
     "preprocess.command_lead", "encoder.optimizer.weight_decay",
     "policy.optimizer.weight_decay", "policy.ensemble_decay", "policy.lambda_rel",
     "trainer.num_sanity_val_steps", "train.num_workers", "eval.pushes.count",
-    "eval.video.per_protocol",
+    "eval.video.per_protocol", "export.crf",
 )
 """Keys whose value must be 0 or above."""
 FRACTIONS = ("encoder.split", "policy.split")
@@ -121,7 +123,7 @@ FRACTIONS = ("encoder.split", "policy.split")
 ODD = ("preprocess.image_median_kernel", "preprocess.command_median_kernel",
        "preprocess.ssim_window")
 """Filter sides: odd integers, 1 or above."""
-UPPER = {"task.physics_rate_hz": 20000.0, "task.n_sub_steps": 1000}
+UPPER = {"task.physics_rate_hz": 20000.0, "task.n_sub_steps": 1000, "export.crf": 51}
 """Largest sensible values (a physics rate of 1e7 Hz runs for days)."""
 PRECISIONS = ("64-true", "32-true", "16-true", "16-mixed", "bf16-true", "bf16-mixed",
               "transformer-engine", "transformer-engine-float16", "64", "32", "16", "bf16")
@@ -248,6 +250,7 @@ class Config:
     data: DataConfig = field(default_factory=DataConfig)
     preprocess: PreprocessConfig = field(default_factory=PreprocessConfig)
     importer: ImporterConfig = field(default_factory=ImporterConfig)
+    export: ExportConfig = field(default_factory=ExportConfig)
     demonstrator: Any = None
     collect: CollectConfig = field(default_factory=CollectConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)

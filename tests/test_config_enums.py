@@ -11,7 +11,7 @@ from tactile_lfd.study.pipeline import STAGES
 
 
 @pytest.mark.parametrize("override, valid", [
-    ("data.source=simulated", "sim, recorded"),
+    ("data.source=simulated", "sim, recorded, lerobot"),
     ("data.compression=zip", "lzf, gzip, none"),
     ("policy.target=absolut", "absolute, delta"),
     ("encoder.kinds=[cae_trials]", "demo, cae_trial"),

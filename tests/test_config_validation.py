@@ -35,6 +35,7 @@ BAD = [
     "eval.torch_threads=0", "eval.pushes.count=-1", "eval.pushes.duration=0",
     "eval.video.stride=0", "eval.initial_pose.position_range=-0.01",
     "data.lock_timeout=0", "eval.wall_time_limit=-1", "collect.wall_time_limit=0",
+    "export.crf=-1", "export.crf=52",
     # fractions, filters, sizes, names
     "policy.split.val_fraction=1.5", "policy.split.test_fraction=-0.1",
     "encoder.split.val_fraction=1.0", "preprocess.image_median_kernel=2",
@@ -45,7 +46,7 @@ BAD = [
     # typed by the schema (an enum, a type or a key)
     "data.source=simm", "demonstrator.params.profile=foo", "policy.target=delt",
     "data.compression=zip", "task.n_sub_steps=many", "eval.protocols=[initial_pos]",
-    "task.uncertainty.table_height=0.02", "tactile.widht=64",
+    "task.uncertainty.table_height=0.02", "tactile.widht=64", "export.format=parquet",
 ]
 
 

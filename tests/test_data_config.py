@@ -15,7 +15,7 @@ def test_defaults_are_the_papers_on_a_cpu(compose_cfg):
     assert cfg.preprocess.image_size == 64 and cfg.preprocess.command_median_kernel == 5
     assert cfg.importer.format == ImportFormat.rosbag
     assert cfg.importer.topics.tactile_left == "/tactip_left/image_raw"
-    assert cfg.importer.dst == cfg.data.demos_dir
+    assert cfg.importer.dst is None  # the folder data=recorded reads (test_data_export.py)
 
 
 def test_paper_preprocessing_and_video_import_options(compose_cfg):

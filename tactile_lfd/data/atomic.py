@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -39,6 +42,29 @@ def write_json_atomic(path: Path, payload: Any) -> None:
     tmp = temp_path(path)
     tmp.write_text(json.dumps(payload, indent=2, sort_keys=True))
     commit(tmp, path)
+
+
+@contextmanager
+def staged(path: Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` to write a file or folder into, moved onto it at the end.
+
+    If the block raises, what it wrote is removed and ``path`` never appears.
+
+    Raises:
+        FileExistsError: If ``path`` exists (nothing is replaced).
+    """
+    if path.exists():
+        raise FileExistsError(f"{path} exists: remove it or choose another destination")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = temp_path(path)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if tmp.is_dir():
+            shutil.rmtree(tmp)
+        else:
+            tmp.unlink(missing_ok=True)
 
 
 def remove_stale_temps(folder: Path) -> list[Path]:

@@ -61,8 +61,14 @@ def dataset_dirs(cfg: DictConfig) -> tuple[Path, Path]:
 
     With ``data.source=sim``: ``<data.demos_dir>/<fingerprint>`` and
     ``<data.cae_trials_dir>/<fingerprint>`` (:func:`fingerprint`); with ``recorded``: the two
-    folders themselves, which hold imported episodes.
+    folders themselves, which hold imported episodes; with ``lerobot``: the episodes of the
+    dataset at ``data.repo``, converted once into the cache
+    (:func:`~tactile_lfd.data.importers.lerobot.lerobot_dirs`).
     """
+    if cfg.data.source == "lerobot":
+        from tactile_lfd.data.importers.lerobot import lerobot_dirs
+
+        return lerobot_dirs(cfg)
     demos_dir, cae_dir = Path(cfg.data.demos_dir), Path(cfg.data.cae_trials_dir)
     if cfg.data.source != "sim":
         return demos_dir, cae_dir
@@ -91,10 +97,12 @@ def dataset_names(cfg: DictConfig, kind: str) -> list[str] | None:
 
     Simulated data: the demonstrations of :func:`demo_names` (training and held-out) and
     ``cae_0000 .. cae_<data.num_cae_trials - 1>``, whatever else earlier jobs recorded into
-    the same folder; recorded data: ``None`` (every episode of the folder).
+    the same folder; recorded data (``recorded``, ``lerobot``): ``None`` (every episode of
+    the folder), or ``[]`` if its folder holds none (a dataset without CAE trials).
     """
     if cfg.data.source != "sim":
-        return None
+        folder = dataset_dirs(cfg)[KIND_INDEX[kind]]
+        return None if folder.is_dir() and Dataset(folder).entries() else []
     if kind == "demo":
         return [name for names in demo_names(cfg).values() for name in names]
     return [f"{PREFIX[kind]}_{i:04d}" for i in range(cfg.data.num_cae_trials)]
@@ -125,3 +133,22 @@ def training_demos(cfg: DictConfig) -> list[Path]:
             f"{missing or '(it has none)'}; run stage=collect first"
         )
     return [demos_dir / entries[n].file for n in names]
+
+
+def dataset_files(cfg: DictConfig, kind: str) -> list[Path]:
+    """The files of the episodes of ``kind`` the config names (:func:`dataset_names`).
+
+    In index order (every episode of the folder by name for recorded data).
+
+    Raises:
+        FileNotFoundError: Naming the folder and the episodes it lacks (run ``collect``).
+    """
+    folder = dataset_dirs(cfg)[KIND_INDEX[kind]]
+    entries = Dataset(folder).entries() if folder.is_dir() else {}
+    names = dataset_names(cfg, kind)
+    names = sorted(entries) if names is None else names
+    missing = [n for n in names if n not in entries]
+    if missing:
+        raise FileNotFoundError(f"{folder} lacks the {kind} episodes {missing}: run "
+                                "stage=collect first (or stage=[collect,export])")
+    return [folder / entries[n].file for n in names]

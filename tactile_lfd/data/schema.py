@@ -16,10 +16,11 @@ from hydra.core.config_store import ConfigStore
 
 
 class DataSource(StrEnum):
-    """Where episodes come from: recorded in simulation (``collect``) or already on disk."""
+    """Where episodes come from: simulation (``collect``), on disk, or a LeRobot dataset."""
 
     sim = "sim"
     recorded = "recorded"
+    lerobot = "lerobot"
 
 
 class Compression(StrEnum):
@@ -41,13 +42,35 @@ class EpisodeKind(StrEnum):
 
 
 @dataclass
+class LeRobotKeys:
+    """The features of a LeRobot dataset that hold each stream (``data=lerobot``).
+
+    ``stage=export export.format=lerobot`` writes these names; a dataset recorded
+    elsewhere may name its TacTip cameras otherwise (``data.lerobot.tactile_left=...``).
+
+    Attributes:
+        tactile_left: The left TacTip's frames (a ``video`` or ``image`` feature).
+        tactile_right: The right TacTip's frames.
+        proprio: The measured poses ``(12,)`` (``[p_left, r_left, p_right, r_right]``).
+        command: The commanded poses ``(12,)``: the command issued at each frame.
+    """
+
+    tactile_left: str = "observation.images.tactile_left"
+    tactile_right: str = "observation.images.tactile_right"
+    proprio: str = "observation.state"
+    command: str = "action"
+
+
+@dataclass
 class DataConfig:
     """Where episodes come from and where datasets and caches live.
 
     Attributes:
         source: ``sim`` (the ``collect`` stage records episodes in simulation into
-            ``demos_dir`` and ``cae_trials_dir``) or ``recorded`` (those folders already
-            hold episodes, e.g. written by ``stage=import``; nothing is collected).
+            ``demos_dir`` and ``cae_trials_dir``), ``recorded`` (those folders already
+            hold episodes, e.g. written by ``stage=import``; nothing is collected) or
+            ``lerobot`` (the LeRobot v3 dataset at ``repo``, turned into episodes once and
+            cached under ``cache_dir``: :mod:`tactile_lfd.data.importers.lerobot`).
         seed: Seeds the collected episodes, apart from the job's ``seed`` (BC training), so
             that a multirun over ``seed`` trains on the same demonstrations.
         root: The folder of the episodes and caches below.
@@ -64,6 +87,8 @@ class DataConfig:
             the same dataset, processed file, latents or stage artifact) before it fails,
             naming the lock file and its holder (:mod:`tactile_lfd.data.locks`); 6 h,
             longer than any stage at the paper's scale; ``null``: wait for ever.
+        repo: ``data=lerobot``: the LeRobot dataset's folder (``meta/info.json`` in it).
+        lerobot: ``data=lerobot``: which of its features hold which stream.
     """
 
     source: DataSource = DataSource.sim
@@ -77,6 +102,8 @@ class DataConfig:
     num_heldout_demos: int = 2
     compression: Compression = Compression.lzf
     lock_timeout: float | None = 21600.0
+    repo: str | None = None
+    lerobot: LeRobotKeys = field(default_factory=LeRobotKeys)
 
 
 @dataclass
@@ -141,12 +168,15 @@ class ImporterConfig:
     """``stage=import``: real recordings at ``src`` become episodes in the folder ``dst``.
 
     ``src`` is one recording (a ROS 1 ``.bag``, a ROS 2 bag folder, or a video+CSV
-    episode folder) or a folder of them; see ``docs/DATA.md`` for the layouts.
+    episode folder) or a folder of them; see ``docs/DATA.md`` for the layouts. ``dst``
+    ``null`` (the default) is the folder that training with ``data=recorded`` reads for
+    ``kind``: ``data.demos_dir`` or ``data.cae_trials_dir`` (so the import needs
+    ``data=recorded`` too, with the training's ``data.root``).
     """
 
     format: ImportFormat = ImportFormat.rosbag
     src: str | None = None
-    dst: str = "${data.demos_dir}"
+    dst: str | None = None
     kind: EpisodeKind = EpisodeKind.demo
     compression: Compression = "${data.compression}"  # type: ignore[assignment]
     topics: TopicsConfig = field(default_factory=TopicsConfig)
@@ -156,6 +186,37 @@ class ImporterConfig:
     typestore: str = "ros2_humble"
     # video_csv: frame rate used when the folder has no frames.csv
     fps: float = 60.0
+
+
+class ExportFormat(str, Enum):
+    """Dataset formats ``stage=export`` writes (:mod:`tactile_lfd.data.exporters`)."""
+
+    lerobot = "lerobot"
+    robomimic = "robomimic"
+
+
+@dataclass
+class ExportConfig:
+    """``stage=export``: the episodes the config names, written as a standard dataset.
+
+    Attributes:
+        format: ``lerobot`` (a LeRobot v3 dataset folder: parquet frames, one MP4 per
+            TacTip, meta) or ``robomimic`` (one HDF5 file, ``data/demo_i/...``).
+        dst: The folder (``lerobot``) or file (``robomimic``, e.g. ``pinch.hdf5``) to
+            write; it must not exist yet.
+        kinds: Which episodes: ``demo`` (the demonstrations, held-out ones included) and
+            ``cae_trial`` (the CAE trials), in this order.
+        lossless: ``lerobot``: store the TacTip videos as lossless RGB H.264 (every pixel
+            kept, several times larger) instead of yuv420p at ``crf``.
+        crf: ``lerobot``: x264's quality of the yuv420p videos (0-51; lower: better).
+    """
+
+    format: ExportFormat = ExportFormat.lerobot
+    dst: str | None = None
+    kinds: list[EpisodeKind] = field(
+        default_factory=lambda: [EpisodeKind.demo, EpisodeKind.cae_trial])
+    lossless: bool = False
+    crf: int = 18
 
 
 def register_data_configs(cs: ConfigStore) -> None:

@@ -9,7 +9,8 @@ stage that fails adds ``error`` (``stage``, ``type``, ``message``) before the er
 
 ``stage=null`` (the default) runs the study: ``collect``, ``preprocess``, ``train_cae``,
 ``train_bc``, ``evaluate``, ``saliency``, ``report``. ``import`` (real recordings ->
-episodes) and ``preview`` (the reference roll-and-lift, recorded) run only when named. A
+episodes), ``export`` (episodes -> a LeRobot or robomimic dataset) and ``preview`` (the
+reference roll-and-lift, recorded) run only when named. A
 stage that needs an earlier one's results (``train_bc`` needs ``cae``) must run in the same
 job. A job whose ``eval.agent`` is not the learned policy (``expert``, ``replay``,
 ``mean_replay``) skips the stages that only build or analyse the policy (``preprocess``,
@@ -75,14 +76,56 @@ def _import_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> di
 
     if cfg.importer.src is None:
         raise ValueError("stage=import needs importer.src=PATH (a bag, a folder of bags, ...)")
-    report = import_recordings(
-        cfg.importer.format, cfg.importer.src, cfg.importer.dst, cfg.importer
-    )
+    dst = import_destination(cfg)
+    report = import_recordings(cfg.importer.format, cfg.importer.src, dst, cfg.importer)
     return {
-        "dst": str(cfg.importer.dst),
+        "dst": str(dst),
         "episodes": [Path(p).name for p in report.episodes],
         "errors": [str(e) for e in report.errors],
     }
+
+
+def import_destination(cfg: DictConfig) -> Path:
+    """Where ``stage=import`` writes: ``importer.dst``, else the folder ``data=recorded`` reads.
+
+    That is ``data.demos_dir`` (or ``data.cae_trials_dir`` for ``importer.kind=cae_trial``)
+    of ``data=recorded``, so ``python run.py stage=import data=recorded data.root=R ...``
+    then ``python run.py data=recorded data.root=R`` trains on what was imported.
+
+    Raises:
+        ValueError: If ``importer.dst`` is not set and ``data.source`` is ``sim``, whose
+            folders training never reads recorded episodes from.
+    """
+    if cfg.importer.dst is not None:
+        return Path(cfg.importer.dst)
+    if cfg.data.source != "recorded":
+        raise ValueError(f"stage=import writes the episodes that training with data=recorded "
+                         f"reads, but data.source={cfg.data.source}: add data=recorded (and "
+                         "the data.root you will train with), or set importer.dst=DIR")
+    from tactile_lfd.data.layout import KIND_INDEX, dataset_dirs
+
+    return dataset_dirs(cfg)[KIND_INDEX[str(cfg.importer.kind)]]
+
+
+def _export_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
+    """The episodes the config names (``export.kinds``) as a LeRobot or robomimic dataset."""
+    from tactile_lfd.data.exporters import export_episodes
+    from tactile_lfd.data.layout import dataset_files, demo_names
+    from tactile_lfd.sim.gym_env import GYM_IDS
+
+    if cfg.export.dst is None:
+        raise ValueError("stage=export needs export.dst=PATH (a new folder for "
+                         "export.format=lerobot, a new .hdf5 file for robomimic)")
+    files = [path for kind in cfg.export.kinds for path in dataset_files(cfg, str(kind))]
+    sections = ("task", "tactile", "robot")
+    env_args = {"env_name": GYM_IDS.get(cfg.task.name, cfg.task.name), "type": ROBOMIMIC_GYM,
+                "env_kwargs": {k: OmegaConf.to_container(cfg[k], resolve=True) for k in sections}}
+    heldout = demo_names(cfg)["heldout"] if cfg.data.source == "sim" else []
+    return export_episodes(files, cfg.export, env_args, heldout)
+
+
+ROBOMIMIC_GYM = 2
+"""robomimic's ``EnvType.GYM_TYPE``: its environment is ``gymnasium.make(env_name)``."""
 
 
 def _collect_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
@@ -114,17 +157,20 @@ def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -
     return out
 
 
-def _processed(results: dict[str, Any], stage: str, name: str) -> Path:
+def _processed(cfg: DictConfig, results: dict[str, Any], stage: str, name: str) -> Path:
     """The processed dataset ``name`` of this run (its file stem is its key).
 
     Raises:
-        ValueError: If the config names no episode of it (``data.num_cae_trials=0``).
+        ValueError: If the config names no episode of it (``data.num_cae_trials=0``, or
+            recorded data without CAE trials).
     """
     processed = _require(results, "preprocess", stage)[name]
     if processed is None:
         count = "num_cae_trials" if name == "cae_trials" else "num_demos"
-        raise ValueError(f"stage {stage} needs {name}, but the config names none "
-                         f"(data.{count}=0)")
+        why = (f"data.{count}=0" if cfg.data.source == "sim" else
+               f"data.source={cfg.data.source} has none; encoder.kinds=[demo] trains the "
+               "CAE on the demonstrations' frames")
+        raise ValueError(f"stage {stage} needs {name}, but the config names none ({why})")
     return Path(processed["path"])
 
 
@@ -169,7 +215,7 @@ def _resuming(cfg: DictConfig) -> DictConfig:
 def _train_cae_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     from tactile_lfd.models.training import train_cae
 
-    paths = {kind: _processed(results, "train_cae", name)
+    paths = {kind: _processed(cfg, results, "train_cae", name)
              for name, kind in DATASETS.items() if kind in cfg.encoder.kinds}
 
     def compute(folder: Path) -> dict[str, Any]:
@@ -204,7 +250,7 @@ def _train_bc_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
     from tactile_lfd.models.training import train_bc
 
     cae = _require(results, "cae", "train_bc")
-    demos_path = _processed(results, "train_bc", "demos")
+    demos_path = _processed(cfg, results, "train_bc", "demos")
 
     def compute(folder: Path) -> dict[str, Any]:
         demos, heldout = _bc_demos(cfg, _load(demos_path))
@@ -273,6 +319,7 @@ STAGES: dict[str, Stage] = {
     "import": Stage(_import_stage, "import", in_study=False),
     "preview": Stage(_preview_stage, "preview", in_study=False),
     "collect": Stage(_collect_stage, "collect"),
+    "export": Stage(_export_stage, "export", in_study=False),
     "preprocess": Stage(_preprocess_stage, "preprocess", for_policy=True),
     "train_cae": Stage(_train_cae_stage, "cae", for_policy=True),
     "train_bc": Stage(_train_bc_stage, "bc", for_policy=True),

@@ -16,6 +16,7 @@ template: |
     import      real recordings (ROS bags, videos + CSV) -> episodes (importer.src=PATH)
     preview     the reference roll-and-lift, recorded (frames and a video)
     collect     demonstrations and CAE trials recorded in simulation
+    export      episodes -> a LeRobot v3 dataset or a robomimic HDF5 file (export.dst=PATH)
     preprocess  sync, filters, binary tactile images, SSIM -> processed datasets
     train_cae   the tactile autoencoder (encoder)
     train_bc    the behaviour-cloning network (fusion + policy head)
@@ -28,7 +29,7 @@ template: |
     task/uncertainty none, rig (the rig's per-episode errors)
     tactile         tactip
     robot           floating
-    data            sim, recorded
+    data            sim, recorded, lerobot (data.repo=PATH: a LeRobot v3 dataset)
     preprocess      cpu, paper
     importer        rosbag, video_csv
     demonstrator    scripted, random_contact, replay (demonstrator@collect.explorer: the CAE trials')
