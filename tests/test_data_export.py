@@ -313,3 +313,15 @@ def test_the_import_writes_where_data_recorded_training_reads(compose_cfg, tmp_p
     with pytest.raises(ValueError, match="data=recorded"):
         run_stages(compose_cfg("stage=import", values={"importer.src": str(tmp_path)}),
                    tmp_path / "run-sim")
+
+
+@pytest.mark.e2e
+def test_the_papers_network_trains_on_a_lerobot_dataset(compose_cfg, exported, tmp_path):
+    cfg = compose_cfg("data=lerobot", "experiment=smoke", "logger=csv",
+                      "stage=[preprocess,train_cae,train_bc]",
+                      values={"data.repo": str(exported["lossy"]), "data.root": str(tmp_path),
+                              "data.num_demos": 2, "encoder.kinds": ["cae_trial", "demo"],
+                              "policy.split.val_fraction": 0.5, "policy.split.test_fraction": 0.0})
+    results = run_stages(cfg, tmp_path / "run")
+    assert np.isfinite(results["cae"]["val_mse"]) and np.isfinite(results["bc"]["val_loss"])
+    assert results["bc"]["demos"] == ["demo_0000", "demo_0001"]
