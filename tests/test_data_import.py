@@ -2,14 +2,8 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import cv2
 import numpy as np
 import pytest
-from rosbags.rosbag1 import Writer as Writer1
-from rosbags.rosbag2 import Writer as Writer2
-from rosbags.typesys import Stores, get_typestore
 from scipy.spatial.transform import Rotation
 
 from tactile_lfd.data.dataset import Dataset
@@ -19,12 +13,10 @@ from tactile_lfd.data.importers import import_recordings
 from tactile_lfd.data.recorder import EpisodeRecorder
 from tactile_lfd.data.schema import ImporterConfig
 from tactile_lfd.tactile.preprocess import TactilePreprocessor
+from tactile_lfd.testing.recordings import ORIGIN_NS, TOPICS, same_rate, write_bag, write_video_csv
 from tactile_lfd.testing.synthetic import synthetic_episode
 
-ORIGIN_NS = 1_700_000_000_000_000_000
 PIPELINE = TactilePreprocessor(size=64, threshold=128, mask_radius=0.95, median_kernel=1)
-TOPICS = ImporterConfig().topics
-ARMS = {"pose": "proprio", "command": "command"}
 
 
 def _cfg(**kw):
@@ -52,70 +44,6 @@ def source(tmp_path_factory) -> Episode:
 
 
 # ---- ROS bags
-
-
-def _quat(rotvec):
-    return Rotation.from_rotvec(rotvec).as_quat()  # x, y, z, w
-
-
-def _bag_messages(episode, store, ros1, image_format, skip):
-    """(time_ns, topic, msgtype, message) of an episode, in time order."""
-    types = store.types
-    Time, Header = types["builtin_interfaces/msg/Time"], types["std_msgs/msg/Header"]
-
-    def header(t_ns):
-        stamp = Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
-        return Header(seq=0, stamp=stamp, frame_id="") if ros1 else Header(stamp=stamp, frame_id="")
-
-    msgs = []
-    for side in ("left", "right"):
-        stream = episode.streams[f"tactile_{side}"]
-        for t, frame in zip(stream.time, stream.value, strict=True):
-            t_ns = ORIGIN_NS + round(t * 1e9)
-            if image_format in ("png", "jpeg"):
-                ok, data = cv2.imencode(f".{image_format}", cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
-                msg = types["sensor_msgs/msg/CompressedImage"](
-                    header=header(t_ns), format=image_format, data=data.ravel()
-                )
-            else:
-                pixels = cv2.cvtColor(frame, cv2.COLOR_RGB2BGR) if image_format == "bgr8" else frame
-                h, w = frame.shape[:2]
-                msg = types["sensor_msgs/msg/Image"](
-                    header=header(t_ns), height=h, width=w, encoding=image_format,
-                    is_bigendian=0, step=w * 3, data=pixels.ravel(),
-                )  # fmt: skip
-            msgs.append((t_ns, getattr(TOPICS, f"tactile_{side}"), msg))
-        for prefix, stream_name in ARMS.items():
-            stream = episode.streams[stream_name]
-            for t, pose in zip(stream.time, stream.value, strict=True):
-                t_ns = ORIGIN_NS + round(t * 1e9)
-                arm = pose[:6] if side == "left" else pose[6:]
-                q = _quat(arm[3:])
-                msg = types["geometry_msgs/msg/PoseStamped"](
-                    header=header(t_ns),
-                    pose=types["geometry_msgs/msg/Pose"](
-                        position=types["geometry_msgs/msg/Point"](x=arm[0], y=arm[1], z=arm[2]),
-                        orientation=types["geometry_msgs/msg/Quaternion"](
-                            x=q[0], y=q[1], z=q[2], w=q[3]
-                        ),
-                    ),
-                )
-                msgs.append((t_ns, getattr(TOPICS, f"{prefix}_{side}"), msg))
-    return sorted((m for m in msgs if m[1] not in skip), key=lambda m: m[0])
-
-
-def write_bag(path: Path, episode: Episode, ros1: bool, image_format: str, skip=()) -> Path:
-    """Write ``episode`` as a real ROS 1 ``.bag`` or ROS 2 bag folder."""
-    store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
-    serialize = store.serialize_ros1 if ros1 else store.serialize_cdr
-    writer = Writer1(path) if ros1 else Writer2(path, version=9)
-    connections = {}
-    with writer:
-        for t_ns, topic, msg in _bag_messages(episode, store, ros1, image_format, skip):
-            if topic not in connections:
-                connections[topic] = writer.add_connection(topic, msg.__msgtype__, typestore=store)
-            writer.write(connections[topic], t_ns, serialize(msg, msg.__msgtype__))
-    return path
 
 
 def assert_imported(imported: Episode, source: Episode, frame_tol: float, shift: float) -> None:
@@ -193,59 +121,10 @@ def test_no_recording_is_an_error(tmp_path):
 # ---- videos + CSV
 
 
-def write_video_csv(
-    folder: Path, episode: Episode, fourcc: str, suffix: str, frames_csv: bool
-) -> Path:
-    """Write ``episode`` as two tactile videos and ``poses.csv`` (+ ``frames.csv``)."""
-    folder.mkdir(parents=True)
-    for side in ("left", "right"):
-        frames = episode.streams[f"tactile_{side}"].value
-        h, w = frames.shape[1:3]
-        writer = cv2.VideoWriter(
-            str(folder / f"tactile_{side}{suffix}"), cv2.VideoWriter_fourcc(*fourcc), 60, (w, h)
-        )
-        assert writer.isOpened()
-        for frame in frames:
-            writer.write(cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
-        writer.release()
-    t = episode.streams["proprio"].time
-    columns, names = [t], ["time"]
-    for prefix, stream in ARMS.items():
-        value = episode.streams[stream].value
-        np.testing.assert_array_equal(episode.streams[stream].time, t)
-        for side, arm in (("left", value[:, :6]), ("right", value[:, 6:])):
-            columns += [arm[:, :3], _quat(arm[:, 3:])]
-            names += [f"{prefix}_{side}_{f}" for f in ("x", "y", "z", "qx", "qy", "qz", "qw")]
-    np.savetxt(
-        folder / "poses.csv",
-        np.column_stack(columns),
-        delimiter=",",
-        header=",".join(names),
-        comments="",
-        fmt="%.17g",
-    )
-    if frames_csv:
-        times = np.column_stack(
-            [episode.streams["tactile_left"].time, episode.streams["tactile_right"].time]
-        )
-        np.savetxt(
-            folder / "frames.csv",
-            times,
-            delimiter=",",
-            header="time_left,time_right",
-            comments="",
-            fmt="%.17g",
-        )
-    return folder
-
-
 @pytest.fixture
 def same_rate_source(source):
     """The source with commands on the poses' timestamps (one CSV holds both)."""
-    streams = dict(source.streams)
-    p, c = streams["proprio"], streams["command"]
-    streams["command"] = type(c)(p.time, np.concatenate([c.value[:1], c.value])[: len(p.time)])
-    return Episode(source.meta, streams)
+    return same_rate(source)
 
 
 @pytest.mark.parametrize(
