@@ -224,6 +224,11 @@ def read_artifact(folder: Path, files: Mapping[str, FileCheck]) -> dict[str, Any
     try:
         record = json.loads(marker.read_text())
         results, hashes = dict(record["results"]), record.get("files", {})
+        if not isinstance(hashes, dict):
+            raise TypeError(f"its files are a {type(hashes).__name__}, not a mapping")
+        named = {name: results[name] for name in files if results.get(name)}
+        if not all(isinstance(value, str) for value in named.values()):
+            raise TypeError(f"its results name files by other things than paths: {named}")
     except (OSError, ValueError, LookupError, TypeError, AttributeError) as error:
         raise DamagedArtifactError(f"{marker} cannot be read: {error}") from error
     for name, check in files.items():
@@ -249,10 +254,10 @@ def _verified(folder: Path, relative: str, sha256: str | None, check: FileCheck)
     return path
 
 
-def set_aside(folder: Path) -> Path:
-    """Rename ``folder`` to ``<name>.damaged-<time>`` beside it (kept, never deleted)."""
-    target = folder.with_name(f"{folder.name}.damaged-{datetime.now():%Y%m%dT%H%M%S%f}")
-    folder.rename(target)
+def set_aside(path: Path) -> Path:
+    """Rename the folder or file ``path`` to ``<name>.damaged-<time>`` beside it (kept)."""
+    target = path.with_name(f"{path.name}.damaged-{datetime.now():%Y%m%dT%H%M%S%f}")
+    path.rename(target)
     return target
 
 

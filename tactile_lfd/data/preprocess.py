@@ -19,7 +19,8 @@ For each episode, onto the left TacTip's frame times ``t`` (T,):
 preprocess config and the source code of the modules that compute the result, so a
 changed input, setting or algorithm gives a new file and an unchanged one is reused. The
 file is written atomically under a file lock (:func:`tactile_lfd.data.artifacts.cached_file`):
-concurrent runs computing the same key wait for the first and reuse its file.
+concurrent runs computing the same key wait for the first and reuse its file. A file there
+whose header cannot be read, or that holds another key, is logged and written again.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ from tactile_lfd.data.artifacts import cached_file
 from tactile_lfd.data.dataset import SUFFIX, Dataset, scan_dataset
 from tactile_lfd.data.episode import COMMAND, PROPRIO, TACTILE, EpisodeError
 from tactile_lfd.data.episode_io import EpisodeFile
-from tactile_lfd.data.processed import ProcessedEpisode, ProcessedWriter
+from tactile_lfd.data.processed import ProcessedEpisode, ProcessedWriter, read_info
 from tactile_lfd.data.schema import PreprocessConfig
 from tactile_lfd.data.sync import interpolate_poses, median_filter_poses, nearest_indices
 from tactile_lfd.structured import to_dataclass
@@ -186,7 +187,19 @@ def preprocess_dataset(
             info = {"key": key, "src_dir": str(src_dir), "config": asdict(cfg)}
             writer.commit({**info, "sources": sources, "skipped": skipped})
 
-    if cached_file(path, write, lock_timeout=lock_timeout):
+    def reusable(path: Path) -> bool:
+        """Whether the file there is whole and of this key; if not, it is logged and redone."""
+        try:
+            found = read_info(path).get("key")
+        except ValueError as error:
+            log.warning("recomputing the processed dataset: %s", error)
+            return False
+        if found != key:
+            log.warning("recomputing the processed dataset: %s holds key %s, not %s", path,
+                        found, key)
+        return found == key
+
+    if cached_file(path, write, reusable, lock_timeout):
         return path, True
     log.info("preprocessed %d episodes of %s into %s", written, src_dir, path)
     return path, False

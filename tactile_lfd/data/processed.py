@@ -129,25 +129,46 @@ def load_processed(path: str | Path) -> list[ProcessedEpisode]:
     """Read a processed dataset file: its episodes, sorted by name.
 
     Raises:
-        ValueError: If the file is not a processed dataset, or an array holds a NaN or
-            infinity (naming the file, the episode, the array and the first bad index).
+        ValueError: If the file is not a processed dataset, an episode lacks an array or
+            its arrays' rows differ, or an array holds a NaN or infinity (naming the file,
+            the episode, the array and the first bad index).
     """
     with _open(path) as f:
+        if "episodes" not in f:
+            raise ValueError(f"{path}: not a processed dataset (no /episodes group)")
         return [_read_episode(path, name, group) for name, group in sorted(f["episodes"].items())]
 
 
 def _read_episode(path: str | Path, name: str, group: h5py.Group) -> ProcessedEpisode:
     """Episode ``name`` of the processed file ``path``, its arrays checked finite."""
+    missing = [key for key in ARRAYS if key not in group]
+    if missing or "kind" not in group.attrs:
+        raise ValueError(f"{path}: episode {name!r} lacks {missing or 'its kind'} (has "
+                         f"{sorted(group)})")
     arrays = {key: group[key][()] for key in ARRAYS}
     for key, array in arrays.items():
         require_finite(array, f"{path}: episode {name!r}: {key}")
-    return ProcessedEpisode(name=name, kind=str(group.attrs["kind"]), **arrays)
+    try:
+        return ProcessedEpisode(name=name, kind=str(group.attrs["kind"]), **arrays)
+    except ValueError as error:
+        raise ValueError(f"{path}: {error}") from None
 
 
 def read_info(path: str | Path) -> dict[str, Any]:
-    """The ``info`` a processed file was written with (cache key, config, sources, skipped)."""
+    """The ``info`` a processed file was written with (cache key, config, sources, skipped).
+
+    Raises:
+        ValueError: If the file is not a processed dataset or its ``info`` is not a JSON
+            object (naming the file).
+    """
     with _open(path) as f:
-        return json.loads(f.attrs["info"])
+        try:
+            info = json.loads(f.attrs["info"])
+        except (KeyError, TypeError, ValueError) as error:
+            raise ValueError(f"{path}: its info attribute cannot be read: {error}") from None
+    if not isinstance(info, dict):
+        raise ValueError(f"{path}: its info attribute is not a JSON object")
+    return info
 
 
 def _open(path: str | Path) -> h5py.File:

@@ -9,7 +9,12 @@ import torch
 from hydra.utils import instantiate
 from torch import nn
 
-from tactile_lfd.models.checkpoints import checked_config, load_checkpoint, net_weights
+from tactile_lfd.models.checkpoints import (
+    checked_config,
+    load_checkpoint,
+    load_weights,
+    net_weights,
+)
 from tactile_lfd.models.layers import conv_stack, halvings
 
 
@@ -62,7 +67,7 @@ class ConvAutoencoder(nn.Module):
         contents = load_checkpoint(path)
         config = checked_config(contents, path, (ConvAutoencoder,))
         net = instantiate(config.encoder.net)
-        net.load_state_dict(net_weights(contents))
+        load_weights(net, net_weights(contents, path), path)
         return net.eval()
 
     def encode(self, images: torch.Tensor) -> torch.Tensor:

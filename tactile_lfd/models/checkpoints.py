@@ -29,6 +29,9 @@ from typing import Any
 import torch
 from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
+from torch import nn
+
+from tactile_lfd.data.finite import NonFiniteError, require_finite
 
 _MODEL_CLASS = re.compile(r"tactile_lfd\.models\.[a-z_]+\.[A-Za-z_]+")
 """The only form of ``_target_`` a checkpoint's config may hold: a class of a models module."""
@@ -36,6 +39,10 @@ _MODEL_CLASS = re.compile(r"tactile_lfd\.models\.[a-z_]+\.[A-Za-z_]+")
 
 class CheckpointError(ValueError):
     """A checkpoint that is refused (it would run code) or cannot be read (damaged)."""
+
+
+class DamagedCheckpointError(CheckpointError):
+    """A checkpoint that cannot be read: truncated, not a pickle, not a dict."""
 
 
 def load_checkpoint(path: str | Path) -> dict[str, Any]:
@@ -50,30 +57,38 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
     Raises:
         FileNotFoundError: If there is no file at ``path``.
         CheckpointError: If the file holds other objects than tensors and plain containers
-            (refused, nothing of it runs) or cannot be read (truncated, not a checkpoint);
-            the message names the path.
+            (refused, nothing of it runs), or :class:`DamagedCheckpointError` if it cannot
+            be read (truncated, not a checkpoint, not a dict); the message names the path.
     """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint at {path}")
     try:
-        return torch.load(path, map_location="cpu", weights_only=True)
+        contents = torch.load(path, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError as error:
+        reason = _unsafe_reason(error)
+        if reason is None:  # not a call the pickle asks for: bytes that are no pickle
+            raise _unreadable(path, error) from error
         raise CheckpointError(
             f"checkpoint {path} refused: it holds objects other than tensors and plain "
-            f"containers, and loading it could run code ({_unsafe_reason(error)})"
+            f"containers, and loading it could run code ({reason})"
         ) from error
     except Exception as error:  # torch reports damage as RuntimeError, EOFError, KeyError...
-        raise CheckpointError(
-            f"checkpoint {path} cannot be read (truncated or not a checkpoint): "
-            f"{type(error).__name__}: {error}"
-        ) from error
+        raise _unreadable(path, error) from error
+    if not isinstance(contents, Mapping):
+        raise _unreadable(path, TypeError(f"it holds a {type(contents).__name__}, not a dict"))
+    return contents
 
 
-def _unsafe_reason(error: pickle.UnpicklingError) -> str:
-    """The line of torch's refusal that names what the pickle asked for."""
+def _unreadable(path: Path, error: BaseException) -> DamagedCheckpointError:
+    return DamagedCheckpointError(f"checkpoint {path} cannot be read (truncated or not a "
+                                  f"checkpoint): {type(error).__name__}: {error}")
+
+
+def _unsafe_reason(error: pickle.UnpicklingError) -> str | None:
+    """The line of torch's refusal that names what the pickle asked for (``None``: none)."""
     lines = [line for line in str(error).splitlines() if "GLOBAL" in line]
-    return " ".join(lines) or str(error).splitlines()[0]
+    return " ".join(lines) or None
 
 
 def plain_config(node: DictConfig) -> dict[str, Any]:
@@ -130,14 +145,47 @@ def checked_config(
     return OmegaConf.create(dict(config))
 
 
-def net_weights(contents: Mapping[str, Any]) -> dict[str, torch.Tensor]:
+def net_weights(contents: Mapping[str, Any], path: str | Path) -> dict[str, torch.Tensor]:
     """The ``net`` of a training stage's checkpoint: its state dict without the ``net.`` prefix.
+
+    Args:
+        contents: What :func:`load_checkpoint` read.
+        path: The checkpoint's path (for messages).
 
     Raises:
         CheckpointError: If ``contents`` has no ``state_dict`` (not a stage checkpoint).
     """
     if not isinstance(contents.get("state_dict"), Mapping):
-        raise CheckpointError("not a training stage's checkpoint: it has no state_dict")
+        raise CheckpointError(f"checkpoint {path} is not a training stage's checkpoint: it has "
+                              "no state_dict")
     prefix = "net."
     return {key[len(prefix):]: value for key, value in contents["state_dict"].items()
             if key.startswith(prefix)}
+
+
+def load_weights(module: nn.Module, state: Mapping[str, Any], path: str | Path) -> None:
+    """Load ``state`` into ``module``, refusing weights that are not finite or do not fit.
+
+    Args:
+        module: The network built from config.
+        state: Its state dict, read from the file ``path``.
+        path: The file (for messages).
+
+    Raises:
+        CheckpointError: Naming the file and the entry: a value that is not a tensor, a
+            NaN or infinity, or a missing, unexpected or differently shaped entry.
+    """
+    for key, value in state.items():
+        if not isinstance(value, torch.Tensor):
+            raise CheckpointError(f"checkpoint {path}: {key!r} is a {type(value).__name__}, "
+                                  "not a tensor")
+        if value.is_floating_point():
+            try:
+                require_finite(value.detach().cpu().numpy(), f"checkpoint {path}: {key!r}")
+            except NonFiniteError as error:
+                raise CheckpointError(str(error)) from None
+    try:
+        module.load_state_dict(state)
+    except RuntimeError as error:
+        raise CheckpointError(f"checkpoint {path} does not fit {type(module).__name__}: "
+                              f"{error}") from None

@@ -25,7 +25,7 @@ from omegaconf import DictConfig
 
 from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.cae import ConvAutoencoder
-from tactile_lfd.models.checkpoints import load_checkpoint, net_weights
+from tactile_lfd.models.checkpoints import load_checkpoint, load_weights, net_weights
 from tactile_lfd.models.policy import Policy, read_policy_file
 
 
@@ -33,11 +33,12 @@ def load_encoder(cfg: DictConfig, checkpoint: str | Path) -> ConvAutoencoder:
     """The encoder of ``cfg.encoder.net`` with the weights of a ``train_cae`` checkpoint.
 
     Raises:
-        CheckpointError: If the checkpoint would run code or is damaged
-            (:func:`~tactile_lfd.models.checkpoints.load_checkpoint`).
+        CheckpointError: If the checkpoint would run code, is damaged
+            (:func:`~tactile_lfd.models.checkpoints.load_checkpoint`), or its weights are not
+            finite or do not fit the network (:func:`~.checkpoints.load_weights`).
     """
     net = instantiate(cfg.encoder.net)
-    net.load_state_dict(net_weights(load_checkpoint(checkpoint)))
+    load_weights(net, net_weights(load_checkpoint(checkpoint), checkpoint), checkpoint)
     return net.eval()
 
 
@@ -48,7 +49,7 @@ def load_policy(cfg: DictConfig, encoder: ConvAutoencoder, checkpoint: str | Pat
         CheckpointError: As :func:`load_encoder`.
     """
     net = build_bc_net(cfg, encoder.latent_shape)
-    net.load_state_dict(net_weights(load_checkpoint(checkpoint)))
+    load_weights(net, net_weights(load_checkpoint(checkpoint), checkpoint), checkpoint)
     return Policy.from_config(cfg, encoder, net)
 
 
@@ -75,15 +76,16 @@ def build_policy(cfg: DictConfig, weights: PolicyWeights) -> Policy:
     """The :class:`Policy` of ``cfg`` with ``weights``, in evaluation mode.
 
     Raises:
-        RuntimeError: If the weights do not fit the configured networks (torch's message
-            names the keys).
-        CheckpointError: If a file of ``weights`` would run code, is damaged or is not
-            what it should be.
+        RuntimeError: If in-memory weights do not fit the configured networks (torch's
+            message names the keys).
+        CheckpointError: If a file of ``weights`` would run code, is damaged, is not what
+            it should be or its weights do not fit (naming the file).
     """
     if isinstance(weights, StageCheckpoints):
         return load_policy(cfg, load_encoder(cfg, weights.encoder), weights.bc).eval()
-    if isinstance(weights, str | Path):
-        weights = read_policy_file(weights)["state_dict"]
     policy = Policy.from_config(cfg)
-    policy.load_state_dict(weights)
+    if isinstance(weights, str | Path):
+        load_weights(policy, read_policy_file(weights)["state_dict"], weights)
+    else:
+        policy.load_state_dict(weights)
     return policy.eval()

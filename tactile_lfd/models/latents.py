@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -18,7 +19,7 @@ from torch import nn
 
 from tactile_lfd.data.artifacts import cached_file
 from tactile_lfd.data.atomic import commit, temp_path
-from tactile_lfd.data.finite import NonFiniteError, require_finite
+from tactile_lfd.data.finite import require_finite
 from tactile_lfd.data.processed import ProcessedEpisode
 from tactile_lfd.models.cae import binary_input
 
@@ -76,6 +77,37 @@ def encode_episodes(
     return out
 
 
+def _check_stored(
+    path: Path, episodes: Sequence[ProcessedEpisode], latent_shape: Sequence[int] | None
+) -> None:
+    """Check that the cached file ``path`` holds finite latents of every episode, in shape.
+
+    Raises:
+        ValueError: Naming the file (and the episode) if it cannot be read, lacks an
+            episode, or an episode's latents are not ``(T, 2, *latent_shape)`` or finite
+            (:class:`~tactile_lfd.data.finite.NonFiniteError`).
+    """
+    try:
+        stored = np.load(path)  # allow_pickle=False: an object array is refused
+    except (OSError, EOFError, ValueError, zipfile.BadZipFile) as error:
+        raise ValueError(f"{path} cannot be read: {type(error).__name__}: {error}") from None
+    with stored:
+        missing = [e.name for e in episodes if e.name not in stored.files]
+        if missing:
+            raise ValueError(f"{path} lacks the latents of episodes {missing}")
+        for episode in episodes:
+            try:
+                latents = stored[episode.name]
+            except (OSError, EOFError, ValueError, zipfile.BadZipFile) as error:
+                raise ValueError(f"{path}: episode {episode.name!r} cannot be read: "
+                                 f"{type(error).__name__}: {error}") from None
+            expected = (len(episode.time), 2, *(latent_shape or latents.shape[2:]))
+            if latents.shape != expected or latents.dtype.kind != "f":
+                raise ValueError(f"{path}: episode {episode.name!r}: latents of shape "
+                                 f"{latents.shape} ({latents.dtype}), expected {expected}")
+            require_finite(latents, f"{path}: episode {episode.name!r}")
+
+
 def cached_latents(
     encoder: nn.Module,
     episodes: Sequence[ProcessedEpisode],
@@ -95,8 +127,9 @@ def cached_latents(
         lock_timeout: Seconds to wait for another process computing the same file
             (``None``: for ever).
 
-    A cached file that holds a NaN or infinity is logged (naming it, the episode and the
-    first bad index) and computed again; latents computed non-finite are never written.
+    A cached file that cannot be read, lacks an episode, holds latents of another shape or
+    a NaN or infinity is logged (naming it, the episode and the first bad index) and
+    computed again; latents computed non-finite are never written.
 
     Returns:
         The latents (as :func:`encode_episodes`) and whether they came from the cache.
@@ -110,15 +143,11 @@ def cached_latents(
     computed: list[np.ndarray] = []
 
     def holds_these_episodes(path: Path) -> bool:
-        with np.load(path) as stored:
-            if sorted(stored.files) != sorted(names):
-                return False
-            try:
-                for name in names:
-                    require_finite(stored[name], f"{path}: episode {name!r}")
-            except NonFiniteError as error:
-                log.warning("recomputing the latents: %s", error)
-                return False
+        try:
+            _check_stored(path, episodes, getattr(encoder, "latent_shape", None))
+        except ValueError as error:
+            log.warning("recomputing the latents: %s", error)
+            return False
         return True
 
     def write(path: Path) -> None:

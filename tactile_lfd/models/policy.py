@@ -19,6 +19,7 @@ from tactile_lfd.models.checkpoints import (
     CheckpointError,
     checked_config,
     load_checkpoint,
+    load_weights,
     plain_config,
 )
 from tactile_lfd.models.tactile_stream import LiveTactile
@@ -126,7 +127,7 @@ class Policy(nn.Module):
         contents = read_policy_file(path)
         config = checked_config(contents, path, (nn.Module, LiveTactile))
         policy = cls.from_config(config)
-        policy.load_state_dict(contents["state_dict"])
+        load_weights(policy, contents["state_dict"], path)
         return policy.eval()
 
     def save(self, path: str | Path) -> Path:

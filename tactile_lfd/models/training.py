@@ -18,10 +18,11 @@ from omegaconf import DictConfig
 from pytorch_lightning.callbacks import Callback, ModelCheckpoint
 from pytorch_lightning.loggers import Logger
 
+from tactile_lfd.data.artifacts import set_aside
 from tactile_lfd.data.processed import ProcessedEpisode
 from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.cae import ConvAutoencoder
-from tactile_lfd.models.checkpoints import load_checkpoint, plain_config
+from tactile_lfd.models.checkpoints import DamagedCheckpointError, load_checkpoint, plain_config
 from tactile_lfd.models.datamodules import DemoDataModule, TactileFramesDataModule, select_kinds
 from tactile_lfd.models.factory import load_policy
 from tactile_lfd.models.figures import ReconstructionFigures
@@ -126,7 +127,10 @@ def resume_checkpoint(resume: Any, stage: str, stage_dir: Path) -> str | None:
     Raises:
         FileNotFoundError: If a ``.ckpt`` file is named and missing.
         CheckpointError: If the checkpoint would run code or is damaged (read here, before
-            Lightning loads it, so that the error names it).
+            Lightning loads it, so that the error names it). With ``true``, a last checkpoint
+            of this stage that cannot be read (a write cut short) is logged and moved
+            aside to ``last.ckpt.damaged-<time>`` instead, and the stage starts afresh; one
+            that would run code is refused.
     """
     if resume in (None, False):
         return None
@@ -139,7 +143,16 @@ def resume_checkpoint(resume: Any, stage: str, stage_dir: Path) -> str | None:
         if not path.is_file():
             log.info("train.resume: no %s, stage %s starts afresh", path, stage)
             return None
-    return str(path) if checkpoint_stage(path) == stage else None
+    try:
+        written_by = checkpoint_stage(path)
+    except DamagedCheckpointError as error:
+        if resume is not True:
+            raise
+        # this stage's own last checkpoint, damaged (say its write was killed): kept aside
+        log.warning("train.resume: %s; moved to %s, stage %s starts afresh", error,
+                    set_aside(path), stage)
+        return None
+    return str(path) if written_by == stage else None
 
 
 def _fit_and_evaluate(

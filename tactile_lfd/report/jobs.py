@@ -98,16 +98,38 @@ def _files(root: Path, pattern: str) -> list[Path]:
     return sorted(found, key=_natural_key)
 
 
+def _read(path: Path, parse: Any, expected: type) -> Any:
+    """``parse(text)`` of the file ``path``, which must be a ``expected`` (a list or a dict).
+
+    Raises:
+        ValueError: Naming the file if it cannot be read or parsed, or holds something else.
+    """
+    try:
+        value = parse(path.read_text())
+    except (OSError, ValueError, yaml.YAMLError) as error:  # JSON errors are ValueErrors
+        raise ValueError(f"{path} cannot be read: {error}") from None
+    if not isinstance(value, expected):
+        raise ValueError(f"{path} holds a {type(value).__name__}, not a "
+                         f"{'mapping' if expected is dict else expected.__name__}")
+    return value
+
+
 def read_job(path: Path, root: Path) -> Job:
-    """Read the job in ``path`` (``root``: the report's directory)."""
+    """Read the job in ``path`` (``root``: the report's directory).
+
+    Raises:
+        ValueError: If its ``results.json`` or ``.hydra/overrides.yaml`` cannot be read, or
+            is not a mapping and a list (naming the file).
+    """
     overrides_file = path / ".hydra" / "overrides.yaml"
-    overrides = yaml.safe_load(overrides_file.read_text()) if overrides_file.is_file() else []
+    overrides = (_read(overrides_file, lambda text: yaml.safe_load(text) or [], list)
+                 if overrides_file.is_file() else [])
     images = [p for p in _files(path, "*.png") if p.stat().st_size <= MAX_IMAGE_BYTES]
     return Job(
         name=str(path.relative_to(root)) if path != root else path.resolve().name,
         path=path,
-        overrides=[str(o) for o in overrides or []],
-        results=json.loads((path / "results.json").read_text()),
+        overrides=[str(o) for o in overrides],
+        results=_read(path / "results.json", json.loads, dict),
         metrics=_files(path, "metrics.csv"),
         images=images[:MAX_IMAGES],
         videos=_files(path, "*.mp4"),

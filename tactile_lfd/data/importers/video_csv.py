@@ -106,11 +106,13 @@ def _read_csv(path: Path, required: tuple[str, ...]) -> dict[str, np.ndarray]:
     """
     if not path.is_file():
         raise EpisodeError(path, "file is missing")
-    with open(path, newline="") as f:
-        header = [name.strip() for name in next(csv.reader(f), [])]
     try:
+        with open(path, newline="") as f:
+            header = [name.strip() for name in next(csv.reader(f), [])]
+        if not header:
+            raise EpisodeError(path, "no header row (an empty file?)")
         values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except ValueError as err:
+    except (ValueError, csv.Error) as err:  # UnicodeDecodeError is a ValueError
         raise EpisodeError(path, f"not a numeric CSV: {err}") from None
     if values.shape[1] != len(header) or not len(values):
         raise EpisodeError(path, f"{len(header)} header names, {values.shape} values")
