@@ -39,6 +39,7 @@ the cache's files are never modified), so the report of a run shows its figures 
 
 from __future__ import annotations
 
+import glob
 import hashlib
 import json
 import logging
@@ -50,7 +51,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from tactile_lfd.data.atomic import write_json_atomic
+from tactile_lfd.data.atomic import remove_stale_temps, write_json_atomic
 from tactile_lfd.data.dataset import file_sha256
 from tactile_lfd.data.locks import locked
 
@@ -79,7 +80,8 @@ def cached_file(
 ) -> bool:
     """Reuse the file ``path`` if it is there, else write it once, under its lock.
 
-    A second process asking for the same file meanwhile waits, then reuses it.
+    A second process asking for the same file meanwhile waits, then reuses it. Partial
+    files of writers of ``path`` whose process ended (killed mid-write) are removed first.
 
     Args:
         path: The cached file; its name is its key.
@@ -105,6 +107,8 @@ def cached_file(
     with locked(path, lock_timeout):
         if ready():
             return True
+        for tmp in remove_stale_temps(path.parent, glob.escape(path.name)):
+            log.warning("removed the partial file %s of an interrupted writer", tmp)
         write(path)
     return False
 

@@ -41,14 +41,18 @@ def write_json_atomic(path: Path, payload: Any) -> None:
     commit(tmp, path)
 
 
-def remove_stale_temps(folder: Path) -> list[Path]:
+def remove_stale_temps(folder: Path, name: str = "*") -> list[Path]:
     """Delete temporary files left in ``folder`` by writers whose process has ended.
+
+    Args:
+        folder: Where the temporary files lie.
+        name: Only those of the file ``name`` (a glob; default: of every file).
 
     Returns:
         The removed paths.
     """
     removed = []
-    for tmp in folder.glob(f".*{TEMP_MARK}*"):
+    for tmp in folder.glob(f".{name}{TEMP_MARK}*"):
         pid = tmp.name.split(TEMP_MARK)[-1].split("-")[0]
         if pid.isdigit() and not _process_alive(int(pid)):
             tmp.unlink(missing_ok=True)
