@@ -39,6 +39,7 @@ the cache's files are never modified), so the report of a run shows its figures 
 
 from __future__ import annotations
 
+import glob
 import hashlib
 import json
 import logging
@@ -50,7 +51,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from tactile_lfd.data.atomic import write_json_atomic
+from tactile_lfd.data.atomic import remove_stale_temps, write_json_atomic
 from tactile_lfd.data.dataset import file_sha256
 from tactile_lfd.data.locks import locked
 
@@ -79,7 +80,8 @@ def cached_file(
 ) -> bool:
     """Reuse the file ``path`` if it is there, else write it once, under its lock.
 
-    A second process asking for the same file meanwhile waits, then reuses it.
+    A second process asking for the same file meanwhile waits, then reuses it. Partial
+    files of writers of ``path`` whose process ended (killed mid-write) are removed first.
 
     Args:
         path: The cached file; its name is its key.
@@ -105,6 +107,8 @@ def cached_file(
     with locked(path, lock_timeout):
         if ready():
             return True
+        for tmp in remove_stale_temps(path.parent, glob.escape(path.name)):
+            log.warning("removed the partial file %s of an interrupted writer", tmp)
         write(path)
     return False
 
@@ -224,6 +228,11 @@ def read_artifact(folder: Path, files: Mapping[str, FileCheck]) -> dict[str, Any
     try:
         record = json.loads(marker.read_text())
         results, hashes = dict(record["results"]), record.get("files", {})
+        if not isinstance(hashes, dict):
+            raise TypeError(f"its files are a {type(hashes).__name__}, not a mapping")
+        named = {name: results[name] for name in files if results.get(name)}
+        if not all(isinstance(value, str) for value in named.values()):
+            raise TypeError(f"its results name files by other things than paths: {named}")
     except (OSError, ValueError, LookupError, TypeError, AttributeError) as error:
         raise DamagedArtifactError(f"{marker} cannot be read: {error}") from error
     for name, check in files.items():
@@ -249,10 +258,10 @@ def _verified(folder: Path, relative: str, sha256: str | None, check: FileCheck)
     return path
 
 
-def set_aside(folder: Path) -> Path:
-    """Rename ``folder`` to ``<name>.damaged-<time>`` beside it (kept, never deleted)."""
-    target = folder.with_name(f"{folder.name}.damaged-{datetime.now():%Y%m%dT%H%M%S%f}")
-    folder.rename(target)
+def set_aside(path: Path) -> Path:
+    """Rename the folder or file ``path`` to ``<name>.damaged-<time>`` beside it (kept)."""
+    target = path.with_name(f"{path.name}.damaged-{datetime.now():%Y%m%dT%H%M%S%f}")
+    path.rename(target)
     return target
 
 
