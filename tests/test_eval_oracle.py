@@ -87,3 +87,19 @@ def test_only_the_scripted_expert_can_be_anchored(compose_cfg):
     explorer = expert_agent(compose_cfg("demonstrator=random_contact"))
     with pytest.raises(ValueError, match="cannot be anchored.*demonstrator=scripted"):
         ShadowedAgent(expert_agent(cfg), explorer, control_dt(cfg), anchored=True)
+
+
+@pytest.mark.e2e
+def test_an_anchored_expert_corrects_a_late_approach_from_where_the_tips_are(compose_cfg):
+    """A slower approach: the free shadow labels its own clock (mm ahead), the anchored one
+    the even-paced rest of the move from the actor's tips (a fraction of a mm a step)."""
+    cfg = compose_cfg("tactile.width=64", "tactile.height=64")
+    slow = compose_cfg("tactile.width=64", "tactile.height=64",
+                       values={"demonstrator.params.approach_time": 1.4})
+    approach = {}
+    for anchored in (False, True):
+        agent = ShadowedAgent(expert_agent(slow), expert_agent(cfg), control_dt(cfg), anchored)
+        rollout(make_env(cfg, time_limit=1.0), agent, seed=3)
+        approach[anchored] = [gap for phase, gap, _ in agent.trace if phase == "approach"]
+    assert max(approach[False]) > 3.0
+    assert max(approach[True]) < 1.5

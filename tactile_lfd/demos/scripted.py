@@ -89,11 +89,19 @@ PROFILES = {"linear": _linear, "min_jerk": _min_jerk}
 """Progress of a planned move against elapsed fraction (``params.profile``)."""
 
 
+PLANNED_FIELDS = ("centre", "yaw", "left", "right", "z", "roll")
+"""The :class:`GraspCommand` fields a planned move changes."""
+ARRIVED = {"centre": 1e-3, "yaw": 0.03, "left": 1e-3, "right": 1e-3, "z": 1e-3, "roll": 0.03}
+"""How close (m, rad) an anchored move must come to its plan's end to end its phase: about
+three times the hands' tremor (``variability.tremor_position``, ``tremor_angle``), which the
+other agent's commands, taken as the expert's own, carry."""
+
+
 def _blend(start: GraspCommand, end: GraspCommand, s: float) -> GraspCommand:
     """Interpolate two commands (``s`` in [0, 1])."""
-    fields = ("centre", "yaw", "left", "right", "z", "roll")
     return GraspCommand(
-        **{f: getattr(start, f) + s * (getattr(end, f) - getattr(start, f)) for f in fields}
+        **{f: getattr(start, f) + s * (getattr(end, f) - getattr(start, f))
+           for f in PLANNED_FIELDS}
     )
 
 
@@ -126,6 +134,7 @@ class ScriptedDemonstrator:
         self.phase = Phase.APPROACH
         self.radius_estimate: float | None = None
         self.label: np.ndarray | None = None
+        self._anchored = False
 
     # --- episode ------------------------------------------------------------------------
 
@@ -136,6 +145,7 @@ class ScriptedDemonstrator:
         # its own stream: turning the noise on leaves the episode's variability as it was
         self._noise = ExecutionNoise(p.execution_noise, np.random.default_rng([seed, 1]), self.dt)
         self.label = None
+        self._anchored = False
         self._estimators = {
             side: ContactEstimator(
                 observation[f"tactile_{side}"], self.window_fraction, p.depth_per_intensity
@@ -191,9 +201,13 @@ class ScriptedDemonstrator:
         desk offset) become the action's; the grasp frame's centre, yaw and roll, the
         phase and its plan stay the expert's. So its next command is the correction it
         would make from where that agent put the tips (DAgger's anchored oracle,
-        :class:`~tactile_lfd.evaluation.oracle.ShadowedAgent`). A planned phase starts its
-        plan from there.
+        :class:`~tactile_lfd.evaluation.oracle.ShadowedAgent`). From the first call on, a
+        planned phase (approach, lowering, roll, lift, opening) moves from there towards
+        its plan's end at the plan's speed and ends once there, instead of following its
+        plan by the clock (which labels the expert's own timing, not a correction of the
+        other agent's state).
         """
+        self._anchored = True
         positions, _ = side_poses(action)
         axis = self._cmd.closing_axis[:2]
         left = float(np.dot(self._cmd.centre - positions[0, :2], axis))
@@ -350,14 +364,39 @@ class ScriptedDemonstrator:
             contacts: The tips' contacts (``None``: pure plan).
             target: Depth to track (``None``: only keep each depth inside ``depth_band``).
         """
-        progress = PROFILES[self.params.profile]
-        s = progress(self._time / self._duration) if np.isfinite(self._duration) else 1.0
-        planned = _blend(self._from, self._to, s)
+        if self._anchored:
+            planned = self._toward_plan_end(hold=contacts is not None)
+        else:
+            progress = PROFILES[self.params.profile]
+            s = progress(self._time / self._duration) if np.isfinite(self._duration) else 1.0
+            planned = _blend(self._from, self._to, s)
         if contacts is not None:
             for side in SIDES:
-                self._offsets[side] += self._closing_speed(contacts[side].depth, target) * self.dt
-                planned = planned.with_offset(side, getattr(planned, side) - self._offsets[side])
+                step = self._closing_speed(contacts[side].depth, target) * self.dt
+                self._offsets[side] += step
+                offset = step if self._anchored else self._offsets[side]
+                planned = planned.with_offset(side, getattr(planned, side) - offset)
         self._cmd = planned
+
+    def _toward_plan_end(self, hold: bool) -> GraspCommand:
+        """Anchored: one step from the last command towards the plan's end, at the plan's speed.
+
+        Each coordinate moves at most as far as the plan moves it in a step, and the
+        phase's clock waits until the command has arrived (the tips' distances too, unless
+        ``hold``: then depth tracking moves them, and they do not gate the arrival).
+        """
+        fraction = self.dt / self._duration if self._duration > 0 else np.inf
+        moved = {}
+        for f in PLANNED_FIELDS:
+            now, end = getattr(self._cmd, f), getattr(self._to, f)
+            reach = np.abs(end - getattr(self._from, f)) * fraction
+            moved[f] = now + np.clip(end - now, -reach, reach)
+        step = replace(self._cmd, **moved)
+        gating = [f for f in PLANNED_FIELDS if not (hold and f in SIDES)]
+        if not all(np.all(np.abs(getattr(step, f) - getattr(self._to, f)) <= ARRIVED[f])
+                   for f in gating):
+            self._time = min(self._time, self._duration - self.dt)
+        return step
 
     def _closing_speed(self, depth: float, target: float | None) -> float:
         """Closing speed of a tip (negative: opening) that corrects its depth.

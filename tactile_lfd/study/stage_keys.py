@@ -12,7 +12,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from tactile_lfd.versions import SIMULATION_REVISION
+from tactile_lfd.versions import ORACLE_REVISION, SIMULATION_REVISION
 
 RUNTIME_ONLY = {
     "train": ("resume", "num_workers", "latent_cache_dir"),
@@ -80,7 +80,7 @@ def dagger_payload(cfg: DictConfig, bc_key: str) -> dict[str, Any]:
 
     The BC key holds the training settings and the demonstrations; the roll-outs' seeds
     add ``data.seed``, their recordings ``data.compression`` and ``collect``'s
-    ``record_privileged``.
+    ``record_privileged``, their labels :data:`~tactile_lfd.versions.ORACLE_REVISION`.
     """
     return {
         "dagger": section(cfg, "dagger"),
@@ -89,6 +89,7 @@ def dagger_payload(cfg: DictConfig, bc_key: str) -> dict[str, Any]:
         "data_seed": cfg.data.seed,
         "compression": cfg.data.compression,
         "record_privileged": cfg.collect.record_privileged,
+        "oracle_revision": ORACLE_REVISION,
         **simulation(cfg),
     }
 
