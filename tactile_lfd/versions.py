@@ -26,10 +26,11 @@ SIMULATION_REVISION = 2
 that alters what a simulated episode records (2: the re-grasp trials' knock-off rod, the
 object's rolling friction on the desk), it is part of the keys of collected datasets and
 cached evaluations, so that none recorded before is reused."""
-ORACLE_REVISION = 2
+ORACLE_REVISION = 3
 """The revision of the anchored expert's labelling (``ScriptedDemonstrator.anchor``), part of
 the ``dagger`` stage's key (1: the planned phases by the expert's own clock; 2: from the
-other agent's tips towards the plan's end at an even pace)."""
+other agent's tips towards the plan's end at the plan's speed; 3: also the grasp frame's yaw
+and the tips' roll taken from the other agent)."""
 SKIP = "TACTILE_LFD_SKIP_VERSION_CHECK"
 """Set (to anything) to skip :func:`check`: ``tools/deps.py upstream`` tries newer releases."""
 

@@ -10,6 +10,9 @@ import pytest
 from tactile_lfd import sim
 from tactile_lfd.demos import PRIVILEGED, build_demonstrator, rollout
 from tactile_lfd.demos.contact import ContactEstimator
+from tactile_lfd.demos.factory import control_dt
+from tactile_lfd.demos.pose import GraspCommand
+from tactile_lfd.demos.scripted import ScriptedDemonstrator
 from tactile_lfd.study.rates import TRIALS, measure, run_episode
 
 pytestmark = pytest.mark.e2e  # whole closed-loop episodes of the expert
@@ -208,3 +211,20 @@ def test_execution_noise_perturbs_the_command_and_labels_the_one_meant(compose_c
     np.testing.assert_array_equal(label, clean)
     assert 0 < np.abs(executed - clean)[[0, 1, 2, 6, 7, 8]].max() < 0.02
     np.testing.assert_array_equal(executed[[3, 4, 5, 9, 10, 11]], clean[[3, 4, 5, 9, 10, 11]])
+
+
+def test_anchoring_takes_another_agents_tips_as_the_experts_own_command(compose_cfg):
+    """``anchor`` inverts ``GraspCommand.to_action``: yaw, centre line, distances, height, roll."""
+    import numpy as np
+
+
+    cfg = compose_cfg("tactile.width=64", "tactile.height=64")
+    expert = ScriptedDemonstrator(cfg.tactile, control_dt(cfg), cfg.demonstrator.params)
+    expert.reset(sim.make_env(cfg).reset().observation, seed=0)
+    other = GraspCommand(np.array([0.004, -0.003]), 0.2, 0.021, 0.017, 0.012, roll=0.3)
+    expert.anchor(other.to_action(expert._home_quats))
+    taken = expert._cmd
+    assert taken.yaw == pytest.approx(0.2) and taken.roll == pytest.approx(0.3)
+    assert taken.z == pytest.approx(0.012)
+    assert taken.left + taken.right == pytest.approx(0.038)  # the centre slides along the line
+    assert np.allclose(taken.to_action(expert._home_quats), other.to_action(expert._home_quats))

@@ -45,6 +45,7 @@ from tactile_lfd.demos.contact import Contact, ContactEstimator
 from tactile_lfd.demos.pose import SIDES, GraspCommand, rotate, side_poses
 from tactile_lfd.demos.schema import ScriptedParams
 from tactile_lfd.demos.variability import ExecutionNoise, Variability
+from tactile_lfd.sim.rotations import quat_multiply, quat_to_rotvec, rotvec_to_quat
 from tactile_lfd.structured import to_dataclass
 
 HOVER = 0.006  # height above the desk contact at the end of the approach (m)
@@ -197,24 +198,35 @@ class ScriptedDemonstrator:
     def anchor(self, action: np.ndarray) -> None:
         """Take ``action`` ``(12,)``, another agent's last command, as its own last command.
 
-        The tips' distances along the closing axis and their height (less each tip's felt
-        desk offset) become the action's; the grasp frame's centre, yaw and roll, the
-        phase and its plan stay the expert's. So its next command is the correction it
-        would make from where that agent put the tips (DAgger's anchored oracle,
-        :class:`~tactile_lfd.evaluation.oracle.ShadowedAgent`). From the first call on, a
-        planned phase (approach, lowering, roll, lift, opening) moves from there towards
-        its plan's end at the plan's speed and ends once there, instead of following its
-        plan by the clock (which labels the expert's own timing, not a correction of the
-        other agent's state).
+        The grasp frame's yaw becomes the line through that agent's tips, its centre the
+        expert's own moved onto that line, and the tips' distances along it, their height
+        (less each tip's felt desk offset) and their roll (about the grasp axis) become the
+        action's; the phase and its plan stay the expert's. So its next command is the
+        correction it would make from where that agent put the tips (DAgger's anchored
+        oracle, :class:`~tactile_lfd.evaluation.oracle.ShadowedAgent`). From the first call
+        on, a planned phase (approach, lowering, roll, lift, opening) moves from there
+        towards its plan's end at the plan's speed and ends once there, instead of
+        following its plan by the clock (which labels the expert's own timing, not a
+        correction of the other agent's state).
         """
         self._anchored = True
-        positions, _ = side_poses(action)
-        axis = self._cmd.closing_axis[:2]
-        left = float(np.dot(self._cmd.centre - positions[0, :2], axis))
-        right = float(np.dot(positions[1, :2] - self._cmd.centre, axis))
-        z = float(np.mean([positions[0, 2] - self._z_offsets["left"],
-                           positions[1, 2] - self._z_offsets["right"]]))
-        self._cmd = replace(self._cmd, left=left, right=right, z=z)
+        positions, quats = side_poses(action)
+        along = positions[1, :2] - positions[0, :2]
+        cmd = replace(self._cmd, yaw=float(np.arctan2(along[1], along[0])))
+        axis = cmd.closing_axis[:2]
+        centre = positions[0, :2] + np.dot(self._cmd.centre - positions[0, :2], axis) * axis
+        yawed = quat_multiply(rotvec_to_quat(np.array([0.0, 0.0, cmd.yaw]))[None],
+                              self._home_quats)
+        turns = quat_to_rotvec(quat_multiply(quats, yawed * np.array([1.0, -1.0, -1.0, -1.0])))
+        self._cmd = replace(
+            cmd,
+            centre=centre,
+            left=float(np.dot(centre - positions[0, :2], axis)),
+            right=float(np.dot(positions[1, :2] - centre, axis)),
+            z=float(np.mean([positions[0, 2] - self._z_offsets["left"],
+                             positions[1, 2] - self._z_offsets["right"]])),
+            roll=float(np.mean([-turns[0] @ cmd.grasp_axis, turns[1] @ cmd.grasp_axis])),
+        )
 
     # --- phases -------------------------------------------------------------------------
 
