@@ -63,23 +63,41 @@ def test_a_slower_actor_leaves_the_expert_in_the_approach_but_not_by_touch(compo
     assert summary["position_mm"]["approach"] > 1.0  # a timing difference: not a divergence
 
 
+def shadow_gaps(compose_cfg, actor: dict, phase: str, seconds: float) -> dict[bool, list]:
+    """Position differences (mm) in the expert's ``phase`` between an expert with the
+    ``actor`` settings acting and the default expert shadowing it, free and anchored."""
+    cfg = compose_cfg("tactile.width=64", "tactile.height=64")
+    other = compose_cfg("tactile.width=64", "tactile.height=64", values=actor)
+    gaps = {}
+    for anchored in (False, True):
+        agent = ShadowedAgent(expert_agent(other), expert_agent(cfg), control_dt(cfg), anchored)
+        rollout(make_env(cfg, time_limit=seconds), agent, seed=3)
+        gaps[anchored] = [gap for name, gap, _ in agent.trace if name == phase]
+        assert agent.label is not None and agent.label.shape == (12,)
+    return gaps
+
+
 @pytest.mark.e2e
 def test_an_anchored_expert_labels_the_correction_from_the_actors_tips(compose_cfg):
     """A faster-closing actor: the free shadow lags millimetres behind, the anchored one
     stays within a step's difference of closing (DAgger's labels)."""
-    cfg = compose_cfg("tactile.width=64", "tactile.height=64")
+    cfg = compose_cfg()
     speed = cfg.demonstrator.params.close_speed
-    fast = compose_cfg("tactile.width=64", "tactile.height=64",
-                       values={"demonstrator.params.close_speed": 2 * speed})
-    press = {}
-    for anchored in (False, True):
-        agent = ShadowedAgent(expert_agent(fast), expert_agent(cfg), control_dt(cfg), anchored)
-        rollout(make_env(cfg, time_limit=2.5), agent, seed=3)
-        press[anchored] = [gap for phase, gap, _ in agent.trace if phase == "close"]
+    press = shadow_gaps(compose_cfg, {"demonstrator.params.close_speed": 2 * speed}, "close",
+                        2.5)
     assert max(press[False]) > 3.0
     step_mm = 1e3 * speed * 1.25 * control_dt(cfg)  # fastest tempo
     assert max(press[True]) < step_mm + 0.5  # a step's difference, plus the tremor's
-    assert agent.label is not None and agent.label.shape == (12,)
+
+
+@pytest.mark.e2e
+def test_an_anchored_expert_corrects_a_late_approach_from_where_the_tips_are(compose_cfg):
+    """A slower approach: the free shadow labels its own clock (mm ahead), the anchored one
+    the rest of the move from the actor's tips at the plan's speed (under a mm a step)."""
+    approach = shadow_gaps(compose_cfg, {"demonstrator.params.approach_time": 1.4}, "approach",
+                           1.0)
+    assert max(approach[False]) > 3.0
+    assert max(approach[True]) < 1.5
 
 
 def test_only_the_scripted_expert_can_be_anchored(compose_cfg):
@@ -87,19 +105,3 @@ def test_only_the_scripted_expert_can_be_anchored(compose_cfg):
     explorer = expert_agent(compose_cfg("demonstrator=random_contact"))
     with pytest.raises(ValueError, match="cannot be anchored.*demonstrator=scripted"):
         ShadowedAgent(expert_agent(cfg), explorer, control_dt(cfg), anchored=True)
-
-
-@pytest.mark.e2e
-def test_an_anchored_expert_corrects_a_late_approach_from_where_the_tips_are(compose_cfg):
-    """A slower approach: the free shadow labels its own clock (mm ahead), the anchored one
-    the even-paced rest of the move from the actor's tips (a fraction of a mm a step)."""
-    cfg = compose_cfg("tactile.width=64", "tactile.height=64")
-    slow = compose_cfg("tactile.width=64", "tactile.height=64",
-                       values={"demonstrator.params.approach_time": 1.4})
-    approach = {}
-    for anchored in (False, True):
-        agent = ShadowedAgent(expert_agent(slow), expert_agent(cfg), control_dt(cfg), anchored)
-        rollout(make_env(cfg, time_limit=1.0), agent, seed=3)
-        approach[anchored] = [gap for phase, gap, _ in agent.trace if phase == "approach"]
-    assert max(approach[False]) > 3.0
-    assert max(approach[True]) < 1.5
