@@ -384,9 +384,10 @@ class ScriptedDemonstrator:
             planned = _blend(self._from, self._to, s)
         if contacts is not None:
             for side in SIDES:
-                step = self._closing_speed(contacts[side].depth, target) * self.dt
-                self._offsets[side] += step
-                offset = step if self._anchored else self._offsets[side]
+                offset = self._closing_speed(contacts[side].depth, target) * self.dt
+                if not self._anchored:  # on the plan: the corrections so far, else this one
+                    self._offsets[side] += offset
+                    offset = self._offsets[side]
                 planned = planned.with_offset(side, getattr(planned, side) - offset)
         self._cmd = planned
 

@@ -5,7 +5,8 @@ a :class:`ShadowedAgent`: every control step the scripted expert receives the ve
 observation the actor received, and its command is recorded beside the actor's but never
 executed, so the episode is the actor's alone (the same outcome as without the shadow).
 
-The shadow is not re-anchored to the actor's state: it runs its own phase machine on the
+The diagnosis's shadow is not re-anchored to the actor's state (DAgger's is, with
+``anchored=True``: :class:`ShadowedAgent`): it runs its own phase machine on the
 actor's sensory events (its ``close`` ends when the actor's tips touch, its ``hold`` tracks
 the actor's contact depths), integrating its own commands. A difference therefore reads
 "what the expert would command at this moment of the same episode": in a reactive phase,

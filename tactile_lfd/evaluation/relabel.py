@@ -35,7 +35,7 @@ from tactile_lfd.demos.collect import record_rollout
 from tactile_lfd.demos.factory import control_dt
 from tactile_lfd.evaluation.agents import expert_agent, policy_agent
 from tactile_lfd.evaluation.oracle import ShadowedAgent
-from tactile_lfd.evaluation.runner import episode_workers
+from tactile_lfd.evaluation.runner import episode_pool, episode_workers
 from tactile_lfd.models.factory import PolicyWeights
 from tactile_lfd.sim import make_env
 from tactile_lfd.workers import progress_bar, run_in_workers
@@ -136,15 +136,11 @@ def record_round(
             for job in jobs if job.name in dataset.entries()}
     todo = [job for job in jobs if job.name not in done]
     workers = episode_workers(cfg.dagger.workers, len(todo)) if todo else 1
-    portable = cfg if workers == 1 else OmegaConf.to_container(cfg, resolve=True,
-                                                               enum_to_str=True)
+    portable, options = episode_pool(cfg, workers)
     with progress_bar(cfg.eval.progress) as progress:
         bar = progress.add_task(f"dagger round {round_}", total=len(todo))
-        for summary in run_in_workers(
-            _record, todo, workers, context=(portable, weights), setup=_relabeller,
-            start_method=str(getattr(cfg.eval.start_method, "value", cfg.eval.start_method)),
-            torch_threads=cfg.eval.torch_threads, what="episode",
-        ):
+        for summary in run_in_workers(_record, todo, workers, context=(portable, weights),
+                                      setup=_relabeller, what="episode", **options):
             done[summary["name"]] = summary
             progress.update(bar, advance=1,
                             description=f"dagger round {round_}: {summary['outcome']}")

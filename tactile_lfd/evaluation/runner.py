@@ -102,18 +102,31 @@ def run_episodes(
             its workers): nothing was measured, and nothing is recorded as a failure.
     """
     workers = episode_workers(cfg.eval.workers, len(specs))
-    portable = cfg if workers == 1 else OmegaConf.to_container(cfg, resolve=True,
-                                                               enum_to_str=True)
-    os.environ.setdefault("MUJOCO_GL", "egl")  # read by dm_control when a worker imports it
+    portable, options = episode_pool(cfg, workers)
     yield from run_in_workers(
         _run_spec, specs, workers,
         context=(portable, weights, str(run_dir)),
         setup=_episode_runner,
-        start_method=str(getattr(cfg.eval.start_method, "value", cfg.eval.start_method)),
-        torch_threads=cfg.eval.torch_threads,
         on_lost=_lost,
         what="episode",
+        **options,
     )
+
+
+def episode_pool(cfg: DictConfig, workers: int) -> tuple[DictConfig | dict[str, Any],
+                                                          dict[str, Any]]:
+    """How ``workers`` processes run episodes: the config they get, and the pool's options.
+
+    The config is ``cfg`` itself for one worker (this process), else its resolved container
+    (spawned workers have no Hydra context to resolve it in). The options are the
+    evaluation's start method and torch threads (``run_in_workers``'s keywords).
+    ``MUJOCO_GL`` defaults to ``egl`` here, for dm_control in the workers.
+    """
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    portable = cfg if workers == 1 else OmegaConf.to_container(cfg, resolve=True,
+                                                               enum_to_str=True)
+    start = str(getattr(cfg.eval.start_method, "value", cfg.eval.start_method))
+    return portable, {"start_method": start, "torch_threads": cfg.eval.torch_threads}
 
 
 def evaluate_records(

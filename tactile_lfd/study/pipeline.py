@@ -72,6 +72,13 @@ class Stage:
     skip: Callable[[DictConfig], str | None] | None = None
     needs: tuple[str, ...] = ()
 
+    def skipped(self, cfg: DictConfig, learned: bool = True) -> str | None:
+        """Why it does not run in a job of ``cfg`` (``learned``: the agent is the policy)."""
+        if self.for_policy and not learned:
+            agent = getattr(cfg.eval.agent, "value", cfg.eval.agent)
+            return f"eval.agent={agent} needs no learned policy"
+        return self.skip(cfg) if self.skip is not None else None
+
 
 COMMAND = "tactile-lfd"
 """The command a hint names (``python run.py`` and ``python -m tactile_lfd`` are the same)."""
@@ -104,8 +111,9 @@ def needed(name: str, learned: bool = True, cfg: DictConfig | None = None) -> li
     todo = list(STAGES[name].needs)
     while todo:
         other = todo.pop()
-        skipped = cfg is not None and STAGES[other].skip is not None and STAGES[other].skip(cfg)
-        if other not in found and not skipped and (learned or not STAGES[other].for_policy):
+        runs = (learned or not STAGES[other].for_policy) if cfg is None else \
+            not STAGES[other].skipped(cfg, learned)
+        if other not in found and runs:
             found.add(other)
             todo += STAGES[other].needs
     return [n for n in STAGES if n in found]
@@ -152,7 +160,7 @@ def check_inputs(cfg: DictConfig, names: Sequence[str], learned: bool) -> None:
         MissingInputError: For the first such stage, naming what it needs and :func:`hint`.
     """
     for name in names:
-        if STAGES[name].skip is not None and STAGES[name].skip(cfg):
+        if STAGES[name].skipped(cfg, learned):
             continue  # it will not run: it needs nothing
         missing = [n for n in needed(name, learned, cfg) if n not in names]
         if missing:
@@ -537,9 +545,7 @@ def run_stages(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         raise
     for name in names:
         stage = STAGES[name]
-        reason = (f"eval.agent={agent.value} needs no learned policy"
-                  if stage.for_policy and not agent.learned else
-                  stage.skip(cfg) if stage.skip is not None else None)
+        reason = stage.skipped(cfg, agent.learned)
         if reason is not None:
             log.info("stage %s skipped: %s", name, reason)
             results["stages"][name] = {"seconds": 0.0, "cached": False, "skipped": reason}
