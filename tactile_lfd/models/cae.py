@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import warnings
+from collections.abc import Hashable, Sequence
 from pathlib import Path
+from typing import Any
 
 import torch
 from hydra.utils import instantiate
@@ -81,3 +83,79 @@ class ConvAutoencoder(nn.Module):
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         """Reconstruction logits ``(B, 1, S, S)``; ``sigmoid`` of them is the image."""
         return self.decode(self.encode(images))
+
+
+class _BinaryEncode(nn.Module):
+    """``encoder.encode(binary_input(images))`` as one module, to be traced."""
+
+    def __init__(self, encoder: nn.Module) -> None:
+        super().__init__()
+        self.encoder = encoder
+
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        """Binary ``images`` ``(B, 1, S, S)`` (any dtype) -> latents ``(B, C, L, L)``."""
+        return self.encoder.encode(binary_input(images))
+
+
+class InferenceEncoder:
+    """The encoder half of a CAE for inference only: binary images -> latent maps.
+
+    On the CPU, ``binary_input`` and the encoder's conv layers are traced into one
+    TorchScript graph, frozen (``torch.jit.freeze``: the weights become constants) and
+    optimised for inference (``torch.jit.optimize_for_inference``: oneDNN convolutions on
+    pre-packed weights, in-place ReLUs, one layout conversion in and one out), and run
+    under ``torch.inference_mode``. The decoder is never run. Its output equals
+    ``encoder.encode(binary_input(images))`` bit for bit on this project's CPUs
+    (``tests/test_models_policy.py`` checks it to 1e-6; ``benchmarks/bench_policy.py``
+    reports whether they are identical) and it takes ~1.3x less time at 256 px
+    (docs/BENCHMARKS.md).
+
+    The frozen graph is built on the first call, and again whenever the encoder's weights
+    change (in place, as ``load_state_dict`` does, or by moving it to another device or
+    dtype): it is keyed by each weight's device, dtype, storage and version counter. On
+    other devices (CUDA), with ``frozen=False`` or in training mode, it runs
+    ``encoder.encode`` under ``torch.inference_mode`` instead (the plain path).
+
+    Args:
+        encoder: Module with ``encode(images (B, 1, S, S) in [0, 1]) -> (B, C, L, L)``
+            whose ``encode`` can be traced (the conv stack of :class:`ConvAutoencoder`).
+        frozen: Use the frozen graph on the CPU (``False``: always the plain path).
+    """
+
+    def __init__(self, encoder: nn.Module, frozen: bool = True) -> None:
+        self.encoder, self.frozen = encoder, frozen
+        self._graph: torch.jit.ScriptModule | None = None
+        self._key: Hashable = None
+
+    def __call__(self, images: torch.Tensor) -> torch.Tensor:
+        """Latents ``(B, C, L, L)`` of binary ``images`` ``(B, 1, S, S)``.
+
+        Args:
+            images: ``{0, 1}`` or ``{0, 255}``, any dtype.
+
+        Returns:
+            Inference tensors (no autograd).
+        """
+        with torch.inference_mode():
+            if not self.frozen or images.device.type != "cpu" or self.encoder.training:
+                return self.encoder.encode(binary_input(images))
+            return self._frozen_graph(images)(images)
+
+    def _frozen_graph(self, example: torch.Tensor) -> torch.jit.ScriptModule:
+        """The frozen graph of the current weights (traced on ``example``)."""
+        key = tuple(
+            (p.device, p.dtype, p.data_ptr(), p._version) for p in self.encoder.parameters()
+        )
+        if self._graph is None or key != self._key:
+            with warnings.catch_warnings():
+                # torch 2.13 marks TorchScript deprecated; torch.compile is 20 s to build
+                # and slower on these CPUs (docs/BENCHMARKS.md)
+                warnings.simplefilter("ignore", DeprecationWarning)
+                traced = torch.jit.trace(_BinaryEncode(self.encoder).eval(), example)
+                self._graph = torch.jit.optimize_for_inference(torch.jit.freeze(traced))
+            self._key = key
+        return self._graph
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Copies and pickles hold the encoder only: they build their own graph."""
+        return {**self.__dict__, "_graph": None, "_key": None}

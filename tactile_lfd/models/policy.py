@@ -14,7 +14,7 @@ from omegaconf import DictConfig
 from torch import nn
 
 from tactile_lfd.models.bc_net import BCNet, build_bc_net
-from tactile_lfd.models.cae import ConvAutoencoder, binary_input
+from tactile_lfd.models.cae import ConvAutoencoder, InferenceEncoder
 from tactile_lfd.models.checkpoints import (
     CheckpointError,
     checked_config,
@@ -65,7 +65,8 @@ class Policy(nn.Module):
     command changes smoothly; 0 averages them alike.
 
     Args:
-        encoder: Module with ``encode(images (B, 1, S, S)) -> (B, C, L, L)``.
+        encoder: Module with ``encode(images (B, 1, S, S)) -> (B, C, L, L)``; :meth:`act`
+            runs it through an :class:`~tactile_lfd.models.cae.InferenceEncoder`.
         net: The trained BC network.
         tactile: The tactile stream the network was trained with.
         ensemble_decay: The ensemble's weight exponent per step of age.
@@ -83,6 +84,8 @@ class Policy(nn.Module):
     ) -> None:
         super().__init__()
         self.encoder, self.net, self.tactile = encoder, net, tactile
+        # what act encodes with: the encoder half only, frozen for inference on the CPU
+        self.inference_encoder = InferenceEncoder(encoder)
         self.ensemble_decay = float(ensemble_decay)
         self.config = dict(config or {})
         self._chunks: deque[np.ndarray] = deque(maxlen=net.chunk)
@@ -185,7 +188,7 @@ class Policy(nn.Module):
         latents = torch.zeros(1, 0, device=device)
         if self.net.uses_tactile:
             images = torch.as_tensor(np.stack([tactile_left, tactile_right]), device=device)
-            latents = self.encoder.encode(binary_input(images[:, None]))[None]
+            latents = self.inference_encoder(images[:, None])[None]
             latents, ssim_t = self.tactile.step(latents, ssim_t)
         chunk = self.net.decode(self.net(latents, ssim_t, proprio_t), proprio_t)[0]
         return self._ensembled(chunk.cpu().numpy())

@@ -1,0 +1,81 @@
+"""The policy's inference-only encoder path: the plain path's numbers, faster."""
+
+import copy
+
+import numpy as np
+import torch
+from hydra.utils import instantiate
+
+from tactile_lfd.models.cae import ConvAutoencoder, InferenceEncoder, binary_input
+from tactile_lfd.models.policy import Policy
+from tactile_lfd.testing.toy_data import toy_episodes
+
+torch.set_num_threads(1)
+
+TOLERANCE = 1e-6
+"""Largest difference allowed from the plain path (bit-identical on this project's CPUs)."""
+
+
+def images(n, size, seed=0):
+    """``n`` toy pin images of both sensors ``(2n, 1, S, S)``, uint8 in {0, 1}."""
+    [episode] = toy_episodes(demos=1, cae_trials=0, frames=n, size=size, seed=seed)
+    return torch.from_numpy(episode.tactile.reshape(-1, 1, size, size))
+
+
+def plain(encoder, batch):
+    with torch.no_grad():
+        return encoder.encode(binary_input(batch))
+
+
+def test_frozen_latents_equal_the_plain_path_for_one_and_several_environments():
+    torch.manual_seed(0)
+    encoder = ConvAutoencoder(64, [32, 64, 64, 16]).eval()
+    fast = InferenceEncoder(encoder)
+    for n in (1, 3, 1):  # one step of both sensors, then a batch of three environments
+        batch = images(n, 64, seed=n)
+        latents = fast(batch)
+        assert latents.shape == (2 * n, 16, 16, 16) and latents.is_inference()
+        torch.testing.assert_close(latents, plain(encoder, batch), rtol=0, atol=TOLERANCE)
+        torch.testing.assert_close(fast(batch * 255), latents, rtol=0, atol=0)
+
+
+def test_new_weights_rebuild_the_frozen_graph_and_copies_build_their_own():
+    torch.manual_seed(0)
+    encoder = ConvAutoencoder(32, [8, 16]).eval()
+    fast, batch = InferenceEncoder(encoder), images(1, 32)
+    before = fast(batch)
+    encoder.load_state_dict({k: 2 * v for k, v in encoder.state_dict().items()})
+    after = fast(batch)
+    assert not torch.equal(before, after)
+    torch.testing.assert_close(after, plain(encoder, batch), rtol=0, atol=TOLERANCE)
+    twin = copy.deepcopy(fast)
+    assert twin.encoder is not encoder
+    torch.testing.assert_close(twin(batch), after, rtol=0, atol=0)
+
+
+def test_training_mode_and_frozen_false_take_the_plain_path():
+    torch.manual_seed(0)
+    encoder = ConvAutoencoder(32, [8, 16])
+    batch = images(1, 32)
+    for fast in (InferenceEncoder(encoder.train()), InferenceEncoder(encoder.eval(), False)):
+        latents = fast(batch)
+        assert latents.is_inference() and not latents.requires_grad
+        torch.testing.assert_close(latents, plain(encoder, batch), rtol=0, atol=0)
+
+
+def test_policy_acts_the_same_on_either_path(compose_cfg):
+    cfg = compose_cfg("encoder=cae_small", values={"policy.chunk": 4})
+    torch.manual_seed(0)
+    policy = Policy.from_config(cfg, instantiate(cfg.encoder.net))
+    [episode] = toy_episodes(demos=1, cae_trials=0, frames=4, size=cfg.preprocess.image_size)
+    actions = {}
+    for frozen in (False, True):
+        policy.inference_encoder.frozen = frozen
+        policy.reset()
+        actions[frozen] = [
+            policy.act(
+                episode.tactile[t, 0], episode.tactile[t, 1], episode.ssim[t], episode.proprio[t]
+            )
+            for t in range(4)
+        ]
+    np.testing.assert_allclose(actions[True], actions[False], rtol=0, atol=1e-6)
