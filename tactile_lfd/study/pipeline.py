@@ -16,6 +16,8 @@ stage that needs an earlier one's results (:attr:`Stage.needs`: ``train_bc`` nee
 ``preprocess`` and ``train_cae``) must run in the same job: a selection that lacks one
 fails before any stage runs, with a :class:`MissingInputError` naming a command that runs
 (:func:`hint`; the earlier stages' artifacts are cached, so naming them again reuses them).
+A training batch estimated not to fit in memory (``encoder.batch_size``,
+``policy.batch_size``) fails then too (:func:`~tactile_lfd.models.memory.check_batch_memory`).
 ``preprocess`` reads what ``collect`` recorded in the keyed folders; without it, it fails
 naming the folder, the settings that key it and the command that records it. A job whose
 ``eval.agent`` is not the learned policy (``expert``, ``replay``, ``mean_replay``) skips the
@@ -531,6 +533,7 @@ def run_stages(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         The results, as written to ``run_dir/results.json``.
     """
     from tactile_lfd.evaluation.schema import agent_kind
+    from tactile_lfd.models.memory import BatchMemoryError, check_batch_memory
 
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -540,7 +543,8 @@ def run_stages(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     names = selected_stages(cfg.stage)
     try:
         check_inputs(cfg, names, agent.learned)
-    except MissingInputError as error:
+        check_batch_memory(cfg, [n for n in names if not STAGES[n].skipped(cfg, agent.learned)])
+    except (MissingInputError, BatchMemoryError) as error:
         _record_error(results, run_dir, error.stage, error)
         raise
     for name in names:
