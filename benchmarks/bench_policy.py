@@ -16,7 +16,7 @@ fusion, head, ensemble) and the step (preprocessing + ``act``). ``identical`` sa
 both paths gave the same latents, bit for bit, on every frame.
 Writes ``benchmarks/results/policy.json`` and ``policy.md`` and prints the table.
 
-    OMP_NUM_THREADS=1 python benchmarks/bench_policy.py [--scales quick paper] [--steps 200]
+    python benchmarks/bench_policy.py [--scales quick paper] [--steps 200]
         [--frames 30] [--tiny]
 """
 

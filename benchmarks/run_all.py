@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import platform
+import shutil
 import subprocess
 import sys
 import time
@@ -25,11 +26,15 @@ TITLES = {
     "collect": "Collecting the default dataset (issue 3)",
     "models": "CAE and BC training (issue 4)",
     "eval": "Closed-loop evaluation (issue 5)",
+    "policy": "The policy's step at 64 and 256 px, one core (issue 18)",
+    "gpu": "`experiment=paper` on a GPU (issue 18)",
     "pipeline": "The whole run, `python run.py` (issue 5)",
     "mujoco": "MuJoCo 4.0.1 against 4.1.0: the env step and the whole run (issue 11)",
 }
 ARGS = {"mujoco": ["--run"]}
 """Arguments a benchmark runs with here (none for the others)."""
+NEEDS_GPU = ("gpu",)
+"""Benchmarks run only where ``nvidia-smi`` is found; elsewhere their section stays as is."""
 
 
 def run(name: str) -> str:
@@ -69,10 +74,13 @@ def main(names: list[str]) -> None:
     """Run the named benchmarks (all by default) and write the document.
 
     The document holds the latest section of every benchmark, so rerunning one keeps the
-    others' figures. ``--assemble`` only rewrites the document from the sections.
+    others' figures; by default the :data:`NEEDS_GPU` ones run only on a GPU machine.
+    ``--assemble`` only rewrites the document from the sections.
     """
     if names != ["--assemble"]:
-        for name in names or [n for n in TITLES if (HERE / f"bench_{n}.py").is_file()]:
+        gpu = shutil.which("nvidia-smi") is not None
+        for name in names or [n for n in TITLES if (HERE / f"bench_{n}.py").is_file()
+                              and (gpu or n not in NEEDS_GPU)]:
             run(name)
     assemble()
 

@@ -174,6 +174,10 @@ def _check_models(cfg: DictConfig) -> None:
                    f"{len(cfg.encoder.net.channels)} (the encoder's conv layers)")
     if str(cfg.trainer.precision) not in PRECISIONS:
         raise _bad("trainer.precision", cfg.trainer.precision, f"be one of {list(PRECISIONS)}")
+    if cfg.trainer.accelerator == "cpu" and str(cfg.trainer.precision).startswith("16"):
+        raise _bad("trainer.precision", cfg.trainer.precision,
+                   "not be float16 with trainer.accelerator=cpu (mixed float16 is for GPUs): "
+                   "use 32-true or bf16-mixed, or trainer=gpu")
     bars = [c.get("_target_", "") for c in cfg.trainer.callbacks or ()
             if str(c.get("_target_", "")).endswith("ProgressBar")]
     if bars and not cfg.trainer.enable_progress_bar:

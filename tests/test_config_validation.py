@@ -41,6 +41,7 @@ BAD = [
     "encoder.split.val_fraction=1.0", "preprocess.image_median_kernel=2",
     "preprocess.command_median_kernel=0", "preprocess.ssim_window=4",
     "preprocess.image_size=60", "preprocess.image_size=1024", "trainer.precision=64x",
+    "trainer.precision=16-mixed", "train.pin_memory=maybe",
     "trainer.enable_progress_bar=false", "policy.monitor=val/los", "stage=evalute",
     "eval.objects=[vail]", "eval.objects=[]", "eval.pushes.directions=[sideways]",
     # typed by the schema (an enum, a type or a key)
@@ -91,7 +92,8 @@ def test_every_rule_names_a_key_of_the_config(default_cfg):
 def test_good_values_at_the_bounds_pass(default_cfg):
     for override in ("data.num_cae_trials=0", "policy.split.test_fraction=0",
                      "preprocess.image_size=256", "eval.workers=null",
-                     "trainer.enable_progress_bar=false", "task.initial_pose.position_range=0"):
+                     "trainer.enable_progress_bar=false", "task.initial_pose.position_range=0",
+                     "trainer.precision=bf16-mixed"):
         cfg = _apply(default_cfg, override)
         if override.startswith("trainer.enable"):
             cfg.trainer.callbacks = []

@@ -10,6 +10,7 @@ from hydra.errors import ConfigCompositionException, MissingConfigException
 from hydra.utils import instantiate
 
 from tactile_lfd.models.bc_net import build_bc_net
+from tactile_lfd.models.datamodules import pinned
 from tactile_lfd.models.training import build_loggers
 
 torch.set_num_threads(1)
@@ -128,7 +129,9 @@ def test_quick_is_the_default_scale_and_paper_the_papers(compose_cfg):
         640, 480, 256)
     assert (paper.data.num_demos, paper.data.num_cae_trials) == (5, 20)
     assert (paper.encoder.max_epochs, paper.policy.max_epochs) == (100, 1000)
-    assert paper.trainer.accelerator == "gpu"
+    assert (paper.trainer.accelerator, paper.trainer.precision) == ("gpu", "16-mixed")
+    assert paper.train.num_workers == 4 and pinned(paper.train.pin_memory, "gpu")
+    assert not pinned(quick.train.pin_memory, quick.trainer.accelerator)
     assert compose_cfg("experiment=paper", "trainer=cpu").trainer.accelerator == "cpu"
 
 

@@ -57,3 +57,11 @@ def test_a_batch_over_half_the_memory_warns(compose_cfg, caplog):
         [checked] = check_batch_memory(cfg, ["train_cae"])
     assert checked.batch_size == cfg.encoder.batch_size
     assert "encoder.batch_size" in caplog.text and "over 50%" in caplog.text
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a GPU")
+def test_a_gpu_trainer_without_a_gpu_fails_before_collect(compose_cfg, tmp_path):
+    cfg = compose_cfg("experiment=paper", f"data.root={tmp_path / 'data'}")
+    with pytest.raises(BatchMemoryError, match=r"trainer.accelerator=gpu, .*add trainer=cpu"):
+        run_stages(cfg, tmp_path / "run")
+    assert not (tmp_path / "data").exists()

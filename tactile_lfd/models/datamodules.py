@@ -23,6 +23,19 @@ from tactile_lfd.models.schema import SplitConfig
 from tactile_lfd.models.tactile_stream import LiveTactile
 
 
+def pinned(pin_memory: bool | None, accelerator: str) -> bool:
+    """Whether the loaders pin their batches in page-locked memory (for a GPU).
+
+    Args:
+        pin_memory: ``train.pin_memory``; ``None``: when ``accelerator`` trains on a GPU.
+        accelerator: ``trainer.accelerator``: ``gpu`` and ``cuda`` do, ``auto`` where CUDA
+            is present.
+    """
+    if pin_memory is not None:
+        return pin_memory
+    return accelerator in ("gpu", "cuda") or (accelerator == "auto" and torch.cuda.is_available())
+
+
 def split_by_episode(
     names: Sequence[str], val_fraction: float, test_fraction: float, seed: int
 ) -> dict[str, list[str]]:
@@ -109,7 +122,8 @@ class EpisodeDataModule(pl.LightningDataModule):
         episodes: The episodes to split (already of the wanted kinds).
         split: Fractions and seed of :func:`split_by_episode`.
         batch_size: Batch size of every loader.
-        num_workers: DataLoader workers.
+        num_workers: DataLoader workers (persistent when above 0).
+        pin_memory: Batches in page-locked memory (for a GPU).
         heldout: Names of episodes never trained on, which then make val and test
             (:func:`heldout_split`) instead of the random split's fractions.
     """
@@ -121,10 +135,12 @@ class EpisodeDataModule(pl.LightningDataModule):
         batch_size: int,
         num_workers: int = 0,
         heldout: Sequence[str] = (),
+        pin_memory: bool = False,
     ) -> None:
         super().__init__()
         self.episodes = list(episodes)
         self.batch_size, self.num_workers, self.seed = batch_size, num_workers, split.seed
+        self.pin_memory = pin_memory
         names = [e.name for e in self.episodes]
         self.split_names = (
             heldout_split(names, heldout) if heldout
@@ -152,6 +168,7 @@ class EpisodeDataModule(pl.LightningDataModule):
             sampler=EpochShuffle(len(dataset), self.seed) if shuffle else None,
             num_workers=self.num_workers,
             persistent_workers=self.num_workers > 0,
+            pin_memory=self.pin_memory,
         )
 
     def train_dataloader(self) -> DataLoader:

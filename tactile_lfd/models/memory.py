@@ -1,10 +1,11 @@
-"""Whether a training batch fits the machine: checked before any stage runs.
+"""Before any stage runs: does each training batch fit the machine, is its GPU there.
 
 A batch too large for the memory would otherwise fail (or swap for hours) only once
 training starts, after the demonstrations and CAE trials have been simulated.
 :func:`check_batch_memory` estimates the activation memory of one training batch of each
 network a selected stage trains, and compares it with the memory available where it
-trains (the free GPU memory with a CUDA trainer, else the available RAM).
+trains (the free GPU memory with a CUDA trainer, else the available RAM); a trainer that
+names a GPU on a machine without one fails too.
 
 The estimate is the sum of the outputs of every layer (and the input) for one sample,
 float32, times the batch size: backpropagation keeps them all. It is found by running the
@@ -134,13 +135,23 @@ def check_batch_memory(cfg: DictConfig, stages: Sequence[str]) -> list[BatchEsti
         The estimates checked (none if no stage trains or the memory is unknown).
 
     Raises:
-        BatchMemoryError: If a batch's estimate exceeds the available memory, naming the
-            key, the estimate, the memory and the largest batch that fits. A batch above
+        BatchMemoryError: If the trainer names a GPU and there is none; if a batch's
+            estimate exceeds the available memory, naming the key, the estimate, the memory
+            and the largest batch that fits. A batch above
             :data:`WARN_FRACTION` of it is logged as a warning.
     """
     estimates = training_batches(cfg, stages)
-    free, where = available_memory(str(cfg.trainer.accelerator))
-    if free is None or not estimates:
+    if not estimates:
+        return []
+    accelerator = str(cfg.trainer.accelerator)
+    if accelerator in ("gpu", "cuda") and not torch.cuda.is_available():
+        raise BatchMemoryError(
+            estimates[0].stage,
+            f"trainer.accelerator={accelerator}, but torch {torch.__version__} finds no CUDA "
+            "device: add trainer=cpu (experiment=paper selects trainer=gpu)",
+        )
+    free, where = available_memory(accelerator)
+    if free is None:
         return []
     for estimate in estimates:
         needs = (

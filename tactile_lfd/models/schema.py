@@ -269,11 +269,16 @@ class TrainConfig:
     ``resume``: ``false``; ``true`` (each stage continues from ``<run_dir>/<stage>/
     checkpoints/last.ckpt`` when it exists); a run directory (the same, inside it); or a
     ``.ckpt`` file (continues the stage that wrote it).
+
+    ``num_workers``: DataLoader worker processes (kept alive across epochs when above 0);
+    ``pin_memory``: page-locked batches, copied to the GPU asynchronously; ``null`` pins
+    them when the trainer trains on a GPU (:func:`tactile_lfd.models.datamodules.pinned`).
     """
 
     resume: Any = False
     latent_cache_dir: str = "${oc.select:data.cache_dir,outputs/cache}/latents"
     num_workers: int = 0
+    pin_memory: bool | None = None
 
 
 def register_model_configs(cs: ConfigStore) -> None:

@@ -23,7 +23,12 @@ from tactile_lfd.data.processed import ProcessedEpisode
 from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.cae import ConvAutoencoder
 from tactile_lfd.models.checkpoints import DamagedCheckpointError, load_checkpoint, plain_config
-from tactile_lfd.models.datamodules import DemoDataModule, TactileFramesDataModule, select_kinds
+from tactile_lfd.models.datamodules import (
+    DemoDataModule,
+    TactileFramesDataModule,
+    pinned,
+    select_kinds,
+)
 from tactile_lfd.models.factory import load_policy
 from tactile_lfd.models.figures import ReconstructionFigures
 from tactile_lfd.models.latents import cached_latents
@@ -229,6 +234,7 @@ def train_cae(
         split=cfg.encoder.split,
         batch_size=cfg.encoder.batch_size,
         num_workers=cfg.train.num_workers,
+        pin_memory=pinned(cfg.train.pin_memory, cfg.trainer.accelerator),
     )
     net: ConvAutoencoder = instantiate(cfg.encoder.net)
     if datamodule.image_size != net.input_size:
@@ -300,6 +306,7 @@ def train_bc(
         split=cfg.policy.split,
         batch_size=cfg.policy.batch_size,
         num_workers=cfg.train.num_workers,
+        pin_memory=pinned(cfg.train.pin_memory, cfg.trainer.accelerator),
         heldout=[e.name for e in heldout],
         chunk=cfg.policy.chunk,
     )
