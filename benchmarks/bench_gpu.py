@@ -185,7 +185,7 @@ def main() -> None:
     title = (
         f"{' '.join(args.overrides)} on {device} ({cfg.trainer.precision}, "
         f"{cfg.preprocess.image_size} px, batches {cfg.encoder.batch_size} / "
-        f"{cfg.policy.batch_size}, {evaluation['workers']} evaluation workers):"
+        f"{cfg.policy.batch_size}, evaluation workers: {evaluation['workers']}):"
     )
     save("gpu", payload, markdown(title, results), args.tiny)
 
