@@ -106,8 +106,8 @@ class InferenceEncoder:
     pre-packed weights, in-place ReLUs, one layout conversion in and one out), and run
     under ``torch.inference_mode``. The decoder is never run. Its output equals
     ``encoder.encode(binary_input(images))`` bit for bit on this project's CPUs
-    (``tests/test_models_policy.py`` checks it to 1e-6; ``benchmarks/bench_policy.py``
-    reports whether they are identical) and it takes ~1.3x less time at 256 px
+    (``tests/test_models_inference.py`` checks it to 1e-6; ``benchmarks/bench_policy.py``
+    reports whether they are identical), in 1.1-1.15x less time at 256 px
     (docs/BENCHMARKS.md).
 
     The frozen graph is built on the first call, and again whenever the encoder's weights
@@ -148,8 +148,8 @@ class InferenceEncoder:
         )
         if self._graph is None or key != self._key:
             with warnings.catch_warnings():
-                # torch 2.13 marks TorchScript deprecated; torch.compile is 20 s to build
-                # and slower on these CPUs (docs/BENCHMARKS.md)
+                # torch 2.13 marks TorchScript deprecated; torch.compile takes tens of
+                # seconds to build and runs slower on these CPUs (docs/BENCHMARKS.md)
                 warnings.simplefilter("ignore", DeprecationWarning)
                 traced = torch.jit.trace(_BinaryEncode(self.encoder).eval(), example)
                 self._graph = torch.jit.optimize_for_inference(torch.jit.freeze(traced))
