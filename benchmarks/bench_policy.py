@@ -12,7 +12,9 @@ before ``InferenceEncoder``), ``inference`` the policy's
 ``optimize_for_inference``, ``inference_mode``). Parts, medians over ``--steps`` steps:
 preprocessing (binarise + SSIM, the same for both), the encoder (both sensors' images in
 one batch), fusion + head (+ decoding the chunk), the whole ``Policy.act`` (encoder,
-fusion, head, ensemble) and the step (preprocessing + ``act``). ``identical`` says whether
+fusion, head, ensemble) and the step (preprocessing + ``act``), each in wall time and in
+the thread's CPU time (``time.thread_time``: on a shared machine, what the step costs a
+core of its own). ``identical`` says whether
 both paths gave the same latents, bit for bit, on every frame.
 Writes ``benchmarks/results/policy.json`` and ``policy.md`` and prints the table.
 
@@ -43,6 +45,7 @@ FRAME_MS = 1000.0 / 60.0
 SCALES = {"quick": ["experiment=quick"], "paper": ["experiment=paper", "trainer=cpu"]}
 """The overrides of each scale."""
 PATHS = ("plain", "inference")
+CLOCKS = ("wall", "cpu")
 PARTS = ("preprocess", "encoder", "fusion_head", "act", "step")
 
 
@@ -58,17 +61,17 @@ def raw_frames(cfg: DictConfig, frames: int) -> list[dict[str, np.ndarray]]:
     return observations
 
 
-def timed(fn: Callable[[], object]) -> tuple[float, object]:
-    """Milliseconds ``fn()`` took, and what it returned."""
-    start = time.perf_counter()
+def timed(fn: Callable[[], object]) -> tuple[tuple[float, float], object]:
+    """Milliseconds ``fn()`` took, wall and this thread's CPU time, and what it returned."""
+    wall, cpu = time.perf_counter(), time.thread_time()
     out = fn()
-    return 1000.0 * (time.perf_counter() - start), out
+    return (1000.0 * (time.perf_counter() - wall), 1000.0 * (time.thread_time() - cpu)), out
 
 
 def one_step(
     policy: Policy, features: TactileFeatures, obs: dict[str, np.ndarray]
-) -> tuple[list[float], torch.Tensor]:
-    """Milliseconds of each of :data:`PARTS` for one step, and the step's latents."""
+) -> tuple[list[tuple[float, float]], torch.Tensor]:
+    """``(wall, CPU)`` milliseconds of each of :data:`PARTS` for one step; its latents."""
     pre, (images, ssim) = timed(lambda: features(obs["tactile_left"], obs["tactile_right"]))
     enc, latents = timed(lambda: policy.inference_encoder(torch.as_tensor(images)[:, None]))
     proprio = torch.as_tensor(obs["proprio"], dtype=torch.float32)[None]
@@ -78,7 +81,8 @@ def one_step(
             lambda: policy.net.decode(policy.net(latents[None], ssim_t, proprio), proprio)
         )
     act, _ = timed(lambda: policy.act(images[0], images[1], ssim, obs["proprio"]))
-    return [pre, enc, head, act, pre + act], latents
+    step = (pre[0] + act[0], pre[1] + act[1])
+    return [pre, enc, head, act, step], latents
 
 
 def scale_case(overrides: list[str], steps: int, frames: int) -> dict:
@@ -90,15 +94,16 @@ def scale_case(overrides: list[str], steps: int, frames: int) -> dict:
     features = TactileFeatures.from_config(cfg.preprocess)
     features.reset()
     policy.reset()
-    ms: dict[str, dict[str, list[float]]] = {p: {part: [] for part in PARTS} for p in PATHS}
+    ms = {c: {p: {part: [] for part in PARTS} for p in PATHS} for c in CLOCKS}
     identical = True
     for step in range(steps + 1):  # the first step builds the frozen graph: not counted
         latents = {}
         for path in PATHS[:: 1 if step % 2 else -1]:
             policy.inference_encoder.frozen = path == "inference"
             times, latents[path] = one_step(policy, features, observations[step % frames])
-            for part, value in zip(PARTS, times, strict=True):
-                ms[path][part] += [value] if step else []
+            for part, clocks in zip(PARTS, times, strict=True):
+                for clock, value in zip(CLOCKS, clocks, strict=True):
+                    ms[clock][path][part] += [value] if step else []
         identical &= torch.equal(latents["plain"], latents["inference"])
     policy.inference_encoder.frozen = True
     return {
@@ -106,7 +111,12 @@ def scale_case(overrides: list[str], steps: int, frames: int) -> dict:
         "image_size": cfg.preprocess.image_size,
         "steps": steps,
         "identical": identical,
-        "median_ms": {p: {part: float(np.median(v)) for part, v in ms[p].items()} for p in PATHS},
+        **{
+            f"median_{clock}_ms": {
+                p: {part: float(np.median(v)) for part, v in ms[clock][p].items()} for p in PATHS
+            }
+            for clock in CLOCKS
+        },
     }
 
 
@@ -114,20 +124,24 @@ def markdown(result: dict) -> str:
     lines = [
         f"Policy step, one thread, medians of {result['steps']} steps (budget {FRAME_MS:.1f} ms "
         f"at 60 Hz; 1-min load average {result['load_average'][0]:.1f} -> "
-        f"{result['load_average'][1]:.1f})",
+        f"{result['load_average'][1]:.1f}). Wall time, and the thread's CPU time (what the "
+        "step costs a core of its own, on a loaded machine too)",
         "",
-        "| scale | part | plain | inference | speed-up | inference, share of a 60 Hz frame |",
-        "|---|---|---|---|---|---|",
+        "| scale | part | plain | inference | speed-up | plain, CPU | inference, CPU | "
+        "speed-up, CPU | inference CPU, share of a 60 Hz frame |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for scale, case in result["scales"].items():
         name = f"{scale} ({case['raw_frame']} -> {case['image_size']} px)"
         for part in PARTS:
-            plain, fast = (case["median_ms"][p][part] for p in PATHS)
+            plain, fast = (case["median_wall_ms"][p][part] for p in PATHS)
+            plain_cpu, fast_cpu = (case["median_cpu_ms"][p][part] for p in PATHS)
             lines.append(
-                f"| {name} | {part} | {plain:.2f} ms | {fast:.2f} ms | "
-                f"{plain / fast:.2f}x | {fast / FRAME_MS:.0%} |"
+                f"| {name} | {part} | {plain:.2f} ms | {fast:.2f} ms | {plain / fast:.2f}x | "
+                f"{plain_cpu:.2f} ms | {fast_cpu:.2f} ms | {plain_cpu / fast_cpu:.2f}x | "
+                f"{fast_cpu / FRAME_MS:.0%} |"
             )
-        lines.append(f"| {name} | latents identical | {case['identical']} | | | |")
+        lines.append(f"| {name} | latents identical | {case['identical']} | | | | | | |")
     return "\n".join(lines) + "\n"
 
 
