@@ -1,9 +1,12 @@
 """A ``dm_control`` environment that steps substep by substep and survives divergence.
 
 :class:`dm_control.rl.control.Environment` steps the physics ``n_sub_steps`` at once; the
-pinch-grasp task needs a hook at every substep (interpolated targets, pushes, the 1 kHz
-proprioception stream) and must end a diverging episode cleanly instead of raising. This
-subclass does both; everything else (reset, specs, time limit) is the parent's.
+pinch-grasp task sets new inputs at every substep (interpolated targets, pushes, the rod) and
+records the 1 kHz proprioception stream, and must end a diverging episode cleanly instead of
+raising. This subclass does both: the task plans a control step's substeps as arrays
+(:meth:`PinchGrasp.before_step`) and one tight loop runs them
+(:meth:`~tactile_lfd.sim.physics.Physics.run_substeps`), with no Python hook per substep;
+everything else (reset, specs, time limit) is the parent's.
 """
 
 from __future__ import annotations
@@ -59,24 +62,9 @@ class PinchGraspEnvironment(control.Environment):
         return super().reset()
 
     def _advance(self) -> None:
-        """Run the substeps of one control step, with the task's hooks around each.
-
-        Sensors (the two tactile sensors, half the cost of a step) are evaluated only in the
-        last substep, the one the observation reads.
-        """
-        model, data = self._physics.model.ptr, self._physics.data.ptr
-        flags = model.opt.disableflags
-        model.opt.disableflags = flags | mujoco.mjtDisableBit.mjDSBL_SENSOR
-        try:
-            with self._physics.check_invalid_state():
-                for index in range(self._n_sub_steps):
-                    if index == self._n_sub_steps - 1:
-                        model.opt.disableflags = flags
-                    self._task.before_substep(self._physics, index)
-                    mujoco.mj_step(model, data)
-                    self._task.after_substep(self._physics, index)
-        finally:
-            model.opt.disableflags = flags
+        """Run the substeps of one control step (the task's plan, :meth:`PinchGrasp.advance`)."""
+        with self._physics.check_invalid_state():
+            self._task.advance(self._physics)
 
     def step(self, action: np.ndarray) -> dm_env.TimeStep:
         """Advance one control step; a diverging step ends the episode, never raises.

@@ -130,11 +130,15 @@ class PushSchedule:
 
     def force(self, time: float) -> np.ndarray:
         """The total push force at ``time``, ``(3,)`` newtons."""
-        total = np.zeros(3)
+        return self.forces(np.array([time]))[0]
+
+    def forces(self, times: np.ndarray) -> np.ndarray:
+        """The total push force at each of ``times`` ``(n,)``, ``(n, 3)`` newtons."""
+        total = np.zeros((len(times), 3))
         for push in self.pushes:
             start = self._start(push)
-            if start is not None and start <= time < start + push.duration:
-                total += push.vector
+            if start is not None:
+                total[(start <= times) & (times < start + push.duration)] += push.vector
         return total
 
     def pending(self, time: float) -> bool:

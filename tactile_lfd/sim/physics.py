@@ -6,8 +6,10 @@ Poses are world-frame (metres); an end-effector's frame is its TacTip's sensor f
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 from typing import Any
 
+import mujoco as mj
 import numpy as np
 from dm_control import mujoco
 
@@ -23,6 +25,33 @@ def poses_to_vector(poses: np.ndarray) -> np.ndarray:
     """Poses ``(..., 2, 7)`` (position + quaternion) in the action's layout ``(..., 12)``."""
     rotvecs = quat_to_rotvec(poses[..., 3:])
     return np.concatenate([poses[..., :3], rotvecs], axis=-1).reshape(*poses.shape[:-2], -1)
+
+
+def _index(ids: np.ndarray) -> slice | np.ndarray:
+    """``ids`` as a slice where they are consecutive (a view, cheaper than fancy indexing)."""
+    ids = np.asarray(ids)
+    if np.array_equal(ids, np.arange(ids[0], ids[0] + len(ids))):
+        return slice(int(ids[0]), int(ids[0]) + len(ids))
+    return ids
+
+
+@dataclass
+class SubstepTargets:
+    """What drives the substeps of one control step (``n`` substeps).
+
+    Attributes:
+        positions: ``(n, 2, 3)`` left and right target positions.
+        quats: ``(n, 2, 4)`` left and right target quaternions (wxyz).
+        pushes: ``(n, 3)`` force on the object's centre of mass, newtons.
+        knocker: ``(n, 3)`` positions of the knock-off rod, or ``None`` to leave it alone.
+        knocker_quat: ``(4,)`` the rod's orientation (with ``knocker``).
+    """
+
+    positions: np.ndarray
+    quats: np.ndarray
+    pushes: np.ndarray
+    knocker: np.ndarray | None = None
+    knocker_quat: np.ndarray | None = None
 
 
 class Physics(mujoco.Physics):
@@ -55,6 +84,52 @@ class Physics(mujoco.Physics):
         """The ``mujoco.MjData`` behind ``self.data``: its arrays are cheaper to reach."""
         return self.data.ptr
 
+    @functools.cached_property
+    def _ee_index(self) -> slice | np.ndarray:
+        return _index(self._ee_bodies)
+
+    @functools.cached_property
+    def _mocap_index(self) -> slice | np.ndarray:
+        return _index(self._mocap_ids)
+
+    def run_substeps(self, targets: SubstepTargets, poses: np.ndarray) -> None:
+        """Step the physics once per row of ``targets``, recording the end-effector poses.
+
+        Sensors (the two tactile sensors, half the cost of a step) are evaluated only in the
+        last substep, the one an observation reads.
+
+        Args:
+            targets: The substeps' targets, pushes and rod positions.
+            poses: ``(n, 2, 7)`` output: :meth:`ee_poses` after each substep's ``mj_step``
+                (the kinematics of the state it started from, as ``xpos``/``xquat`` are).
+        """
+        model, data = self.model.ptr, self._raw
+        mocap_pos, mocap_quat, xfrc = data.mocap_pos, data.mocap_quat, data.xfrc_applied
+        xpos, xquat = data.xpos, data.xquat
+        ee, mocap, obj = self._ee_index, self._mocap_index, self._object_body
+        knocker = targets.knocker
+        rod = self._knocker_mocap if knocker is not None else 0
+        last = len(targets.positions) - 1
+        opt = model.opt
+        flags = opt.disableflags
+        opt.disableflags = flags | mj.mjtDisableBit.mjDSBL_SENSOR
+        try:
+            for index in range(last + 1):
+                if index == last:
+                    opt.disableflags = flags
+                mocap_pos[mocap] = targets.positions[index]
+                mocap_quat[mocap] = targets.quats[index]
+                xfrc[obj, :3] = targets.pushes[index]
+                if knocker is not None:
+                    mocap_pos[rod] = knocker[index]
+                    mocap_quat[rod] = targets.knocker_quat
+                mj.mj_step(model, data)
+                pose = poses[index]
+                pose[:, :3] = xpos[ee]
+                pose[:, 3:] = xquat[ee]
+        finally:
+            opt.disableflags = flags
+
     def ee_poses(self) -> np.ndarray:
         """Both end-effectors' (sensor frames') poses, ``(2, 7)`` position + quat (wxyz)."""
         out = np.empty((2, 7))
@@ -63,8 +138,8 @@ class Physics(mujoco.Physics):
 
     def read_ee_poses(self, out: np.ndarray) -> None:
         """Write :meth:`ee_poses` into ``out`` ``(2, 7)`` (the 1 kHz stream's fast path)."""
-        out[:, :3] = self._raw.xpos[self._ee_bodies]
-        out[:, 3:] = self._raw.xquat[self._ee_bodies]
+        out[:, :3] = self._raw.xpos[self._ee_index]
+        out[:, 3:] = self._raw.xquat[self._ee_index]
 
     def drive(self, positions: np.ndarray, quats: np.ndarray, push: np.ndarray) -> None:
         """Set the targets and the push of one substep.
@@ -75,8 +150,8 @@ class Physics(mujoco.Physics):
             push: ``(3,)`` force on the object's centre of mass, newtons.
         """
         raw = self._raw
-        raw.mocap_pos[self._mocap_ids] = positions
-        raw.mocap_quat[self._mocap_ids] = quats
+        raw.mocap_pos[self._mocap_index] = positions
+        raw.mocap_quat[self._mocap_index] = quats
         raw.xfrc_applied[self._object_body, :3] = push
 
     @functools.cached_property
@@ -108,11 +183,15 @@ class Physics(mujoco.Physics):
     def object_pose(self) -> np.ndarray:
         """The object's pose, ``(7,)`` position + quaternion (wxyz)."""
         body = self._object_body
-        return np.concatenate([self.data.xpos[body], self.data.xquat[body]])
+        return np.concatenate([self._raw.xpos[body], self._raw.xquat[body]])
+
+    @functools.cached_property
+    def _object_geom(self) -> int:
+        return self.model.name2id("object", "geom")
 
     def object_radius(self) -> float:
         """The cylinder's radius."""
-        return float(self.named.model.geom_size["object"][0])
+        return float(self.model.ptr.geom_size[self._object_geom, 0])
 
     table: RigSample | None = None
     """The episode's moved table (``task.uncertainty``), or ``None``: its top is z = 0."""
@@ -120,8 +199,8 @@ class Physics(mujoco.Physics):
     def object_lift(self) -> float:
         """Height of the object's centre above its resting height on the table."""
         if self.table is not None:
-            return self.table.lift(self.data.xpos[self._object_body], self.object_radius())
-        return float(self.data.xpos[self._object_body, 2]) - self.object_radius()
+            return self.table.lift(self._raw.xpos[self._object_body], self.object_radius())
+        return float(self._raw.xpos[self._object_body, 2]) - self.object_radius()
 
     def set_object_pose(self, position: np.ndarray, quat: np.ndarray) -> None:
         """Place the object at rest."""
@@ -130,9 +209,13 @@ class Physics(mujoco.Physics):
 
     def _object_contacts_with(self, body: int) -> int:
         """Number of active contacts between the object and ``body``."""
-        bodies = self.model.geom_bodyid[self.data.contact.geom[: self.data.ncon]]
-        pair = np.sort(bodies, axis=1) == sorted((body, self._object_body))
-        return int(np.sum(np.all(pair, axis=1)))
+        data = self._raw
+        if data.ncon == 0:
+            return 0
+        first, second = self.model.ptr.geom_bodyid[data.contact.geom].T
+        obj = self._object_body
+        pair = ((first == obj) & (second == body)) | ((first == body) & (second == obj))
+        return int(np.count_nonzero(pair))
 
     def tip_contacts(self, side: str) -> int:
         """Number of contacts between a tip's geoms and the object."""
@@ -144,5 +227,5 @@ class Physics(mujoco.Physics):
 
     def max_speed(self) -> float:
         """The largest linear speed of any body, m/s (every joint of the scene is free)."""
-        velocities = self.data.qvel.reshape(-1, 6)[:, :3]
+        velocities = self._raw.qvel.reshape(-1, 6)[:, :3]
         return float(np.max(np.linalg.norm(velocities, axis=1)))

@@ -36,7 +36,7 @@ from dm_env import specs
 from tactile_lfd.sim.knock_off import Stroke, plan_stroke
 from tactile_lfd.sim.objects import ObjectSpec
 from tactile_lfd.sim.perturbations import Push, PushSchedule, RandomPushes, as_pushes
-from tactile_lfd.sim.physics import POSE_DIM, Physics, poses_to_vector
+from tactile_lfd.sim.physics import POSE_DIM, Physics, SubstepTargets, poses_to_vector
 from tactile_lfd.sim.rotations import rotvec_to_quat
 from tactile_lfd.sim.scene import KNOCKER_RADIUS, SIDES, prefix
 from tactile_lfd.sim.schema import InitialPoseConfig, TaskConfig
@@ -125,7 +125,6 @@ class PinchGrasp(base.Task):
         self._was_held = False
         self.rig = None
         self._stroke: Stroke | None = None
-        self._knocker_path: np.ndarray | None = None
 
     # --- episode ------------------------------------------------------------------------
 
@@ -156,9 +155,10 @@ class PinchGrasp(base.Task):
     def _measured_now(self, physics: Physics) -> np.ndarray:
         """The measured poses ``(12,)`` now.
 
-        With arm errors, the stream's last row (the same instant, transformed once).
+        After the first step, the stream's last row: the same instant (the kinematics of the
+        last substep, or of the restored state after a divergence), converted once.
         """
-        if self.rig is not None and self.rig.moves_arms and physics.data.time > 0:
+        if physics.data.time > 0:
             return self._proprio_stream[-1].copy()
         return self._measured(physics.ee_poses())
 
@@ -201,25 +201,19 @@ class PinchGrasp(base.Task):
             raise ValueError(f"the action must have shape ({ACTION_DIM},), got {action.shape}")
         self._command_stream = self._command + self._fractions * (action - self._command)
         poses = self._command_stream.reshape(-1, 2, POSE_DIM)
-        self._target_positions = np.ascontiguousarray(poses[..., :3])
-        self._target_quats = rotvec_to_quat(poses[..., 3:])
+        positions = np.ascontiguousarray(poses[..., :3])
+        quats = rotvec_to_quat(poses[..., 3:])
         if self.rig is not None and self.rig.moves_arms:
-            self._target_positions, self._target_quats = self.rig.to_world(
-                self._target_positions, self._target_quats
-            )
+            positions, quats = self.rig.to_world(positions, quats)
         timestep = physics.timestep()
         times = physics.data.time + timestep * np.arange(len(poses))
-        self._push_forces = np.stack([self.schedule.force(t) for t in times])
+        self._targets = SubstepTargets(positions, quats, self.schedule.forces(times))
         self._plan_knock_off(physics, times, timestep)
         self._previous_command, self._command = self._command, action.copy()
 
-    def before_substep(self, physics: Physics, index: int) -> None:
-        """Set substep ``index``'s targets and push force (planned in :meth:`before_step`)."""
-        physics.drive(
-            self._target_positions[index], self._target_quats[index], self._push_forces[index]
-        )
-        if self._knocker_path is not None:
-            physics.drive_knocker(self._knocker_path[index], self._stroke.quat)
+    def advance(self, physics: Physics) -> None:
+        """Run the substeps planned by :meth:`before_step`, recording the measured poses."""
+        physics.run_substeps(self._targets, self._pose_stream)
 
     def _plan_knock_off(self, physics: Physics, times: np.ndarray, timestep: float) -> None:
         """Start the knock-off once due, and plan the rod's path over this step's ``times``.
@@ -232,21 +226,24 @@ class PinchGrasp(base.Task):
         if self._stroke is None and due and times[0] >= grasp_time + knock_off.onset:
             pose = physics.object_pose()
             self._stroke = plan_stroke(
-                times[0], pose[:3], pose[3:], physics.object_lift(), physics.object_radius(),
-                KNOCKER_RADIUS, knock_off.speed, knock_off.clearance,
+                times[0],
+                pose[:3],
+                pose[3:],
+                physics.object_lift(),
+                physics.object_radius(),
+                KNOCKER_RADIUS,
+                knock_off.speed,
+                knock_off.clearance,
             )
-        active = self._stroke is not None and times[0] - timestep < self._stroke.end
-        self._knocker_path = self._stroke.positions(times) if active else None
+        if self._stroke is not None and times[0] - timestep < self._stroke.end:
+            self._targets.knocker = self._stroke.positions(times)
+            self._targets.knocker_quat = self._stroke.quat
 
     def _pending(self, time: float) -> bool:
         """Whether a push or the knock-off is under way or still to come."""
         if self.settings.knock_off.enabled and (self._stroke is None or time < self._stroke.end):
             return True
         return self.schedule.pending(time)
-
-    def after_substep(self, physics: Physics, index: int) -> None:
-        """Record the measured poses of substep ``index``."""
-        physics.read_ee_poses(self._pose_stream[index])
 
     def after_step(self, physics: Physics) -> None:
         """Convert the substeps' poses, update the hold timer and decide the outcome."""
@@ -268,7 +265,8 @@ class PinchGrasp(base.Task):
 
     def divergence(self, physics: Physics) -> str | None:
         """Why the state is unphysical (non-finite, or faster than ``divergence_speed``)."""
-        if not (np.all(np.isfinite(physics.data.qpos)) and np.all(np.isfinite(physics.data.qvel))):
+        data = physics.data.ptr
+        if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
             return "non-finite state"
         speed = physics.max_speed()
         if speed > self.settings.divergence_speed:
