@@ -13,7 +13,7 @@ import mujoco as mj
 import numpy as np
 from dm_control import mujoco
 
-from tactile_lfd.sim.rotations import quat_to_rotvec, rotvec_to_quat
+from tactile_lfd.sim.rotations import norm, quat_to_rotvec, rotvec_to_quat
 from tactile_lfd.sim.scene import SIDES
 from tactile_lfd.sim.uncertainty import RigSample
 
@@ -207,25 +207,34 @@ class Physics(mujoco.Physics):
         self.named.data.qpos["object"] = np.concatenate([position, quat])
         self.named.data.qvel["object"] = 0.0
 
-    def _object_contacts_with(self, body: int) -> int:
-        """Number of active contacts between the object and ``body``."""
+    def object_contacts(self) -> np.ndarray:
+        """Active contacts of the object with the left tip, the right tip and the table.
+
+        Returns:
+            ``(3,)`` int counts: left tip's geoms, right tip's geoms, the world body's (the
+            table).
+        """
         data = self._raw
         if data.ncon == 0:
-            return 0
-        first, second = self.model.ptr.geom_bodyid[data.contact.geom].T
-        obj = self._object_body
-        pair = ((first == obj) & (second == body)) | ((first == body) & (second == obj))
-        return int(np.count_nonzero(pair))
+            return np.zeros(3, dtype=np.intp)
+        bodies = self.model.ptr.geom_bodyid[data.contact.geom[: data.ncon]]  # (ncon, 2)
+        touched = bodies[:, ::-1][bodies == self._object_body]  # the object's partners
+        return np.bincount(touched, minlength=self.model.nbody)[self._contact_bodies]
+
+    @functools.cached_property
+    def _contact_bodies(self) -> np.ndarray:
+        """Body ids of the left tip, the right tip and the world (the table), ``(3,)``."""
+        return np.append(self._ee_bodies, 0)
 
     def tip_contacts(self, side: str) -> int:
         """Number of contacts between a tip's geoms and the object."""
-        return self._object_contacts_with(int(self._ee_bodies[SIDES.index(side)]))
+        return int(self.object_contacts()[SIDES.index(side)])
 
     def object_on_table(self) -> bool:
         """Whether the object touches the table (a geom of the world body)."""
-        return self._object_contacts_with(0) > 0
+        return bool(self.object_contacts()[2] > 0)
 
     def max_speed(self) -> float:
         """The largest linear speed of any body, m/s (every joint of the scene is free)."""
         velocities = self._raw.qvel.reshape(-1, 6)[:, :3]
-        return float(np.max(np.linalg.norm(velocities, axis=1)))
+        return float(np.max(norm(velocities)))

@@ -125,6 +125,7 @@ class PinchGrasp(base.Task):
         self._was_held = False
         self.rig = None
         self._stroke: Stroke | None = None
+        self._targets: SubstepTargets | None = None
 
     # --- episode ------------------------------------------------------------------------
 
@@ -211,6 +212,11 @@ class PinchGrasp(base.Task):
         self._plan_knock_off(physics, times, timestep)
         self._previous_command, self._command = self._command, action.copy()
 
+    @property
+    def targets(self) -> SubstepTargets | None:
+        """The inputs of the last control step's substeps (``None`` before the first step)."""
+        return self._targets
+
     def advance(self, physics: Physics) -> None:
         """Run the substeps planned by :meth:`before_step`, recording the measured poses."""
         physics.run_substeps(self._targets, self._pose_stream)
@@ -277,9 +283,11 @@ class PinchGrasp(base.Task):
 
     def is_held(self, physics: Physics) -> bool:
         """Lifted by ``lift_height`` and touched by both tips."""
-        return physics.object_lift() >= self.settings.lift_height and all(
-            physics.tip_contacts(side) > 0 for side in SIDES
-        )
+        return self._held(physics.object_lift(), physics.object_contacts())
+
+    def _held(self, lift: float, contacts: np.ndarray) -> bool:
+        """Held, from the lift and :meth:`Physics.object_contacts`."""
+        return lift >= self.settings.lift_height and bool(np.all(contacts[:2] > 0))
 
     def _out_of_workspace(self, physics: Physics) -> bool:
         position = physics.object_pose()[:3]
@@ -323,10 +331,11 @@ class PinchGrasp(base.Task):
 
     def get_reward(self, physics: Physics) -> float:
         """1 while held, else ``0.25 c (1 + h)`` (module docstring)."""
-        if self.is_held(physics):
+        lift, contacts = physics.object_lift(), physics.object_contacts()
+        if self._held(lift, contacts):
             return 1.0
-        touching = sum(physics.tip_contacts(side) > 0 for side in SIDES) / len(SIDES)
-        lift = np.clip(physics.object_lift() / self.settings.lift_height, 0.0, 1.0)
+        touching = int(np.count_nonzero(contacts[:2] > 0)) / len(SIDES)
+        lift = np.clip(lift / self.settings.lift_height, 0.0, 1.0)
         return float(0.25 * touching * (1.0 + lift))
 
     # --- observations -------------------------------------------------------------------

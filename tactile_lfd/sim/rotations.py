@@ -7,6 +7,15 @@ import numpy as np
 _SMALL_ANGLE = 1e-8
 
 
+def norm(vectors: np.ndarray) -> np.ndarray:
+    """Euclidean norms ``(..., 1)`` of ``vectors`` ``(..., k)`` (float).
+
+    ``np.linalg.norm(vectors, axis=-1, keepdims=True)``, the same arithmetic bit for bit,
+    without its argument handling (a few microseconds a call, several calls a control step).
+    """
+    return np.sqrt(np.add.reduce(vectors * vectors, axis=-1, keepdims=True))
+
+
 def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     """Quaternion of a rotation vector.
 
@@ -17,7 +26,7 @@ def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
         ``(..., 4)`` unit quaternions ``w, x, y, z``.
     """
     rotvec = np.asarray(rotvec, dtype=float)
-    angle = np.linalg.norm(rotvec, axis=-1, keepdims=True)
+    angle = norm(rotvec)
     # sin(a/2)/a, with its Taylor expansion near 0
     scale = np.where(
         angle > _SMALL_ANGLE,
@@ -37,9 +46,9 @@ def quat_to_rotvec(quat: np.ndarray) -> np.ndarray:
         ``(..., 3)`` axis times angle (radians).
     """
     quat = np.asarray(quat, dtype=float)
-    quat = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+    quat = quat / norm(quat)
     quat = np.where(quat[..., :1] < 0, -quat, quat)  # the shorter way round: angle <= pi
-    sin_half = np.linalg.norm(quat[..., 1:], axis=-1, keepdims=True)
+    sin_half = norm(quat[..., 1:])
     angle = 2 * np.arctan2(sin_half, quat[..., :1])
     scale = np.where(sin_half > _SMALL_ANGLE, angle / np.maximum(sin_half, _SMALL_ANGLE), 2.0)
     return quat[..., 1:] * scale

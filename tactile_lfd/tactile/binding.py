@@ -59,6 +59,8 @@ class TaxelBinding:
             [_require_id(model, mujoco.mjtObj.mjOBJ_GEOM, prefix + g) for g in SKIN_GEOMS]
         )
         self._frame_geom = int(self._geoms[0])  # the skin sphere sits at the sensor frame
+        self._is_skin = np.zeros(model.ngeom, dtype=bool)  # geom id -> one of this sensor's
+        self._is_skin[self._geoms] = True
         self._wrench = np.zeros(6)
 
     def read(self, model: mujoco.MjModel, data: mujoco.MjData) -> TaxelState:
@@ -75,17 +77,19 @@ class TaxelBinding:
         if data.ncon == 0:
             return TaxelState(depth=depth, shear=np.zeros(2), normal_force=0.0)
         contacts = data.contact
-        on_first = np.isin(contacts.geom[:, 0], self._geoms)
-        on_second = np.isin(contacts.geom[:, 1], self._geoms)
-        frames = contacts.frame
+        on_first, on_second = self._is_skin[contacts.geom].T
+        tangents = contacts.frame[:, 3:].reshape(-1, 2, 3)  # each contact's two tangent axes
+        wrench = self._wrench
         tangential = np.zeros(3)
         normal_force = 0.0
-        for i in np.flatnonzero(on_first | on_second):
+        for i in np.flatnonzero(on_first | on_second).tolist():
             # The contact force acts on geom2 along +frame (normal from geom1 to geom2).
-            mujoco.mj_contactForce(model, data, int(i), self._wrench)
-            sign = 1.0 if on_second[i] else -1.0
-            tangential += sign * (self._wrench[1:3] @ frames[i, 3:9].reshape(2, 3))
-            normal_force += self._wrench[0]
+            mujoco.mj_contactForce(model, data, i, wrench)
+            if on_second[i]:
+                tangential += wrench[1:3] @ tangents[i]
+            else:
+                tangential -= wrench[1:3] @ tangents[i]
+            normal_force += wrench[0]
         rotation = data.geom_xmat[self._frame_geom].reshape(3, 3)  # sensor -> world
         shear = (tangential @ rotation)[:2]
         return TaxelState(depth=depth, shear=shear, normal_force=float(normal_force))
