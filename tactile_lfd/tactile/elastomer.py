@@ -85,6 +85,8 @@ class Elastomer:
         depth = np.asarray(state.depth, dtype=float)
         if depth.shape != (self.num_pins,):
             raise ValueError(f"depth must have shape ({self.num_pins},), got {depth.shape}")
+        if not depth.any():  # no pin touches: nothing moves (the matrices give zeros too)
+            return np.zeros((self.num_pins, 2))
         moved = (self._indentation @ depth).reshape(self.num_pins, 2)
         drag = self._shear_gain * np.asarray(state.shear, dtype=float)
         stretch = float(np.hypot(*drag))
