@@ -1,41 +1,74 @@
 """Simulation speed of the pinch-grasp task: simulated seconds per wall-clock second.
 
-Runs the open-loop roll-and-lift (contacts on both tips most of the time) on one core with
-both TacTips rendering a frame per control step (60 Hz) at 640x480 (the default) and at
-128x128, and with tactile rendering off (physics, task logic and taxel reads); the best of
-``--repeats`` runs counts (the machine is shared). Writes ``benchmarks/results/sim.json`` and
-prints a Markdown table.
+Plays the open-loop roll-and-lift (contacts on both tips most of the time) on one core, to
+the time limit (an endless hold), in four cases, measured side by side in interleaved
+rounds (medians count; the machine is shared):
 
-    python benchmarks/bench_sim.py [--seconds 5] [--repeats 3] [--tiny]
+* **bare mj_step of the same trajectory**: the physics reference. The substeps' inputs
+  (mocap targets, pushes) recorded from the environment are written into ``MjData`` and
+  stepped with ``mujoco.mj_step``, sensors on in the last substep of each control step only,
+  as the environment needs them; the replay must end in the environment's final ``qpos``
+  bit for bit, or the benchmark fails;
+* **env without rendering**: the environment with ``render_tactile=False`` (physics, task
+  logic, taxel reads, observations);
+* **env + tactile 128x128 x2** and **640x480 x2**: both TacTips rendering a frame per
+  control step (60 Hz).
+
+With ``--baseline DIR`` every round also runs the three environment cases from the package
+in ``DIR`` (e.g. a ``git worktree`` of an older commit) in a subprocess, so a change is
+measured before and after in one run. Writes ``benchmarks/results/sim.json`` and prints a
+Markdown table.
+
+    OMP_NUM_THREADS=1 python benchmarks/bench_sim.py [--seconds 5] [--rounds 5] \\
+        [--baseline DIR] [--tiny]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import statistics
+import subprocess
+import sys
 import time
+from pathlib import Path
+from typing import Any
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
 import cv2  # noqa: E402
 import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
 from common import parse, save  # noqa: E402
 
 from tactile_lfd import sim  # noqa: E402
 from tactile_lfd.sim import open_loop  # noqa: E402
+from tactile_lfd.sim.environment import PinchGraspEnvironment  # noqa: E402
+from tactile_lfd.sim.scene import SIDES  # noqa: E402
 
-CASES = {
-    "physics only (no tactile frames)": {"render_tactile": False},
-    "tactile 128x128 x2 at 60 Hz": {"tactile": {"width": 128, "height": 128}},
-    "tactile 640x480 x2 at 60 Hz": {"tactile": {"width": 640, "height": 480}},
+BARE = "bare mj_step of the same trajectory"
+ENV_CASES = {
+    "env without rendering": {"render_tactile": False},
+    "env + tactile 128x128 x2": {"tactile": {"width": 128, "height": 128}},
+    "env + tactile 640x480 x2": {"tactile": {"width": 640, "height": 480}},
 }
+TARGETS = {
+    "env without rendering": ("vs_bare_physics", 0.5),
+    "env + tactile 640x480 x2": ("real_time_factor", 10.0),
+}
+"""Case: (figure, the least it should reach)."""
 
 
-def measure(kwargs: dict, seconds: float) -> float:
-    """Simulated seconds per wall second over ``seconds`` of simulated time."""
+def _env(seconds: float, **kwargs: Any) -> PinchGraspEnvironment:
     # an endless hold: the episode runs to the time limit instead of ending in success
-    env = sim.load("pinch_grasp", seed=0, time_limit=seconds, hold_duration=1e9, **kwargs)
+    return sim.load("pinch_grasp", seed=0, time_limit=seconds, hold_duration=1e9, **kwargs)
+
+
+def measure_env(kwargs: dict[str, Any], seconds: float) -> float:
+    """Simulated seconds per wall second of one roll-and-lift episode of ``seconds``."""
+    env = _env(seconds, **kwargs)
     env.reset()  # builds the renderers' caches outside the timing
     start = time.perf_counter()
     open_loop.run(env)
@@ -43,35 +76,140 @@ def measure(kwargs: dict, seconds: float) -> float:
     return env.physics.data.time / wall
 
 
+class BareReplay:
+    """The environment's trajectory without rendering, replayed with bare ``mj_step``.
+
+    Args:
+        seconds: Simulated seconds of the episode.
+    """
+
+    def __init__(self, seconds: float) -> None:
+        env = _env(seconds, render_tactile=False)
+        self.model, self.data = env.physics.model.ptr, env.physics.data.ptr
+        self._spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        self._start = np.empty(mujoco.mj_stateSize(self.model, self._spec))
+        model = env.physics.model
+        tips = model.body_mocapid[[model.name2id(f"{s}_target", "body") for s in SIDES]]
+        rod = model.body_mocapid[model.name2id("knocker", "body")]
+        mocap_pos, mocap_quat, forces = [], [], []
+
+        def record(time_step: Any) -> None:
+            if time_step.first():
+                mujoco.mj_getState(self.model, self.data, self._start, self._spec)
+                return
+            targets = env.task.targets
+            n = len(targets.positions)
+            pos = np.repeat(self.data.mocap_pos[None], n, axis=0)
+            quat = np.repeat(self.data.mocap_quat[None], n, axis=0)
+            pos[:, tips], quat[:, tips] = targets.positions, targets.quats
+            if targets.knocker is not None:
+                pos[:, rod], quat[:, rod] = targets.knocker, targets.knocker_quat
+            mocap_pos.append(pos)
+            mocap_quat.append(quat)
+            forces.append(targets.pushes)
+
+        open_loop.run(env, on_step=record)
+        self.n_sub_steps = env.task.settings.n_sub_steps
+        self.mocap_pos, self.mocap_quat = np.concatenate(mocap_pos), np.concatenate(mocap_quat)
+        self.forces = np.concatenate(forces)
+        self.object_body = env.physics.model.name2id("object", "body")
+        self.final_qpos = self.data.qpos.copy()
+
+    def measure(self) -> float:
+        """Simulated seconds per wall second of the replay (checked against the env's end)."""
+        model, data = self.model, self.data
+        mujoco.mj_setState(model, data, self._start, self._spec)
+        mujoco.mj_forward(model, data)
+        opt, last = model.opt, self.n_sub_steps - 1
+        flags = opt.disableflags
+        skip = flags | mujoco.mjtDisableBit.mjDSBL_SENSOR
+        pos, quat, xfrc = data.mocap_pos, data.mocap_quat, data.xfrc_applied[self.object_body]
+        start_time = data.time
+        start = time.perf_counter()
+        for i in range(len(self.forces)):
+            opt.disableflags = flags if i % self.n_sub_steps == last else skip
+            pos[:], quat[:], xfrc[:3] = self.mocap_pos[i], self.mocap_quat[i], self.forces[i]
+            mujoco.mj_step(model, data)
+        wall = time.perf_counter() - start
+        opt.disableflags = flags
+        if not np.array_equal(data.qpos, self.final_qpos):
+            raise RuntimeError("the bare replay left the environment's trajectory")
+        return (data.time - start_time) / wall
+
+
+def baseline_round(folder: Path, seconds: float) -> dict[str, float]:
+    """One round of the environment cases with the package in ``folder``, in a subprocess."""
+    done = subprocess.run(
+        [sys.executable, __file__, "--worker", "--seconds", str(seconds)],
+        env={**os.environ, "PYTHONPATH": str(folder)},
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+def env_round(seconds: float) -> dict[str, float]:
+    """One round of the environment cases in this process."""
+    return {name: measure_env(kwargs, seconds) for name, kwargs in ENV_CASES.items()}
+
+
+def _table(cases: dict[str, dict[str, float]]) -> str:
+    lines = ["| case | real-time factor | vs bare physics |", "|---|---:|---:|"]
+    lines += [
+        f"| {name} | {c['real_time_factor']:.1f}x | {c['vs_bare_physics']:.2f} |"
+        for name, c in cases.items()
+    ]
+    return "\n".join(lines)
+
+
 def main() -> None:
-    """Run every case and report."""
+    """Run every case in interleaved rounds and report the medians."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per run")
-    parser.add_argument("--repeats", type=int, default=3, help="runs per case (best counts)")
-    args = parse(parser, {"seconds": 0.1, "repeats": 1})
-    cv2.setNumThreads(1)  # with the BLAS variables above: one thread, so one core
-    speeds = {
-        name: max(measure(kwargs, args.seconds) for _ in range(args.repeats))
-        for name, kwargs in CASES.items()
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds (median counts)")
+    parser.add_argument("--baseline", type=Path, help="a checkout to measure side by side")
+    parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    if "--worker" in sys.argv:  # a baseline round: the figures as one JSON line
+        args = parser.parse_args()
+        cv2.setNumThreads(1)
+        print(json.dumps(env_round(args.seconds)))
+        return
+    args = parse(parser, {"seconds": 0.1, "rounds": 1})
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core, for the baseline too
+    cv2.setNumThreads(1)
+    load_before = os.getloadavg()[0]
+    bare = BareReplay(args.seconds)
+    samples: dict[str, list[float]] = {}
+    for _ in range(args.rounds):
+        figures = {BARE: bare.measure(), **env_round(args.seconds)}
+        if args.baseline is not None:
+            base = baseline_round(args.baseline, args.seconds)
+            figures.update({f"{name} (baseline)": s for name, s in base.items()})
+        for name, speed in figures.items():
+            samples.setdefault(name, []).append(speed)
+    speeds = {name: statistics.median(s) for name, s in samples.items()}
+    cases = {
+        name: {"real_time_factor": s, "vs_bare_physics": s / speeds[BARE], "samples": samples[name]}
+        for name, s in speeds.items()
     }
-    physics = speeds["physics only (no tactile frames)"]
     payload = {
         "unit": "simulated seconds per wall second (real-time factor), one core",
         "simulated_seconds": args.seconds,
-        "repeats": args.repeats,
-        "target": 10.0,
+        "rounds": args.rounds,
+        "baseline": None if args.baseline is None else str(args.baseline),
+        "targets": {
+            name: {"figure": f, "at_least": v, "met": cases[name][f] >= v}
+            for name, (f, v) in TARGETS.items()
+        },
         "physics_rate_hz": 960,
         "control_rate_hz": 60,
-        "cases": {
-            name: {"real_time_factor": s, "vs_physics_only": s / physics}
-            for name, s in speeds.items()
-        },
+        "cases": cases,
+        "load_average_1min": {"start": load_before, "end": os.getloadavg()[0]},
         "machine": {"mujoco": mujoco.__version__},
     }
-    table = ["| case | real-time factor | vs physics only |", "|---|---:|---:|"]
-    table += [f"| {name} | {case['real_time_factor']:.1f}x | {case['vs_physics_only']:.2f} |"
-              for name, case in payload["cases"].items()]
-    save("sim", payload, "\n".join(table), args.tiny)
+    save("sim", payload, _table(cases), args.tiny)
 
 
 if __name__ == "__main__":

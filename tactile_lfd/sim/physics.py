@@ -13,7 +13,7 @@ import mujoco as mj
 import numpy as np
 from dm_control import mujoco
 
-from tactile_lfd.sim.rotations import norm, quat_to_rotvec, rotvec_to_quat
+from tactile_lfd.sim.rotations import quat_to_rotvec, rotvec_to_quat
 from tactile_lfd.sim.scene import SIDES
 from tactile_lfd.sim.uncertainty import RigSample
 
@@ -27,12 +27,12 @@ def poses_to_vector(poses: np.ndarray) -> np.ndarray:
     return np.concatenate([poses[..., :3], rotvecs], axis=-1).reshape(*poses.shape[:-2], -1)
 
 
-def _index(ids: np.ndarray) -> slice | np.ndarray:
-    """``ids`` as a slice where they are consecutive (a view, cheaper than fancy indexing)."""
-    ids = np.asarray(ids)
-    if np.array_equal(ids, np.arange(ids[0], ids[0] + len(ids))):
-        return slice(int(ids[0]), int(ids[0]) + len(ids))
-    return ids
+def _consecutive(ids: np.ndarray, what: str) -> slice:
+    """``ids`` as a slice (a view of the arrays, cheaper than fancy indexing)."""
+    first = int(ids[0])
+    if not np.array_equal(ids, np.arange(first, first + len(ids))):
+        raise ValueError(f"the scene's {what} must be consecutive (left, right), got ids {ids}")
+    return slice(first, first + len(ids))
 
 
 @dataclass
@@ -85,12 +85,28 @@ class Physics(mujoco.Physics):
         return self.data.ptr
 
     @functools.cached_property
-    def _ee_index(self) -> slice | np.ndarray:
-        return _index(self._ee_bodies)
+    def _ee_index(self) -> slice:
+        return _consecutive(self._ee_bodies, "end-effector bodies")
 
     @functools.cached_property
-    def _mocap_index(self) -> slice | np.ndarray:
-        return _index(self._mocap_ids)
+    def _mocap_index(self) -> slice:
+        return _consecutive(self._mocap_ids, "mocap targets")
+
+    @functools.cached_property
+    def _substep_views(self) -> tuple[np.ndarray, ...]:
+        """Views of what a substep writes and reads in ``MjData``.
+
+        The tips' mocap targets ``(2, 3)`` and ``(2, 4)``, the force on the object ``(3,)``,
+        the tips' ``xpos`` ``(2, 3)`` and ``xquat`` ``(2, 4)``.
+        """
+        data, mocap, ee = self._raw, self._mocap_index, self._ee_index
+        return (
+            data.mocap_pos[mocap],
+            data.mocap_quat[mocap],
+            data.xfrc_applied[self._object_body, :3],
+            data.xpos[ee],
+            data.xquat[ee],
+        )
 
     def run_substeps(self, targets: SubstepTargets, poses: np.ndarray) -> None:
         """Step the physics once per row of ``targets``, recording the end-effector poses.
@@ -104,31 +120,33 @@ class Physics(mujoco.Physics):
                 (the kinematics of the state it started from, as ``xpos``/``xquat`` are).
         """
         model, data = self.model.ptr, self._raw
-        mocap_pos, mocap_quat, xfrc = data.mocap_pos, data.mocap_quat, data.xfrc_applied
-        xpos, xquat = data.xpos, data.xquat
-        ee, mocap, obj = self._ee_index, self._mocap_index, self._object_body
-        knocker = targets.knocker
-        rod = self._knocker_mocap if knocker is not None else 0
-        last = len(targets.positions) - 1
+        target_pos, target_quat, push, tip_pos, tip_quat = self._substep_views
+        n = len(targets.positions)
+        positions, quats = np.empty((n, 2, 3)), np.empty((n, 2, 4))
+        pushing = bool(targets.pushes.any() or push.any())  # else every write would be 0
+        knocker, rod = targets.knocker, self._knocker_mocap
+        rows = zip(targets.positions, targets.quats, targets.pushes, positions, quats, strict=True)
         opt = model.opt
         flags = opt.disableflags
         opt.disableflags = flags | mj.mjtDisableBit.mjDSBL_SENSOR
         try:
-            for index in range(last + 1):
-                if index == last:
+            for index, (position, quat, force, position_out, quat_out) in enumerate(rows):
+                if index == n - 1:
                     opt.disableflags = flags
-                mocap_pos[mocap] = targets.positions[index]
-                mocap_quat[mocap] = targets.quats[index]
-                xfrc[obj, :3] = targets.pushes[index]
+                target_pos[...] = position
+                target_quat[...] = quat
+                if pushing:
+                    push[...] = force
                 if knocker is not None:
-                    mocap_pos[rod] = knocker[index]
-                    mocap_quat[rod] = targets.knocker_quat
+                    data.mocap_pos[rod] = knocker[index]
+                    data.mocap_quat[rod] = targets.knocker_quat
                 mj.mj_step(model, data)
-                pose = poses[index]
-                pose[:, :3] = xpos[ee]
-                pose[:, 3:] = xquat[ee]
+                position_out[...] = tip_pos
+                quat_out[...] = tip_quat
         finally:
             opt.disableflags = flags
+        poses[..., :3] = positions
+        poses[..., 3:] = quats
 
     def ee_poses(self) -> np.ndarray:
         """Both end-effectors' (sensor frames') poses, ``(2, 7)`` position + quat (wxyz)."""
@@ -237,4 +255,5 @@ class Physics(mujoco.Physics):
     def max_speed(self) -> float:
         """The largest linear speed of any body, m/s (every joint of the scene is free)."""
         velocities = self._raw.qvel.reshape(-1, 6)[:, :3]
-        return float(np.max(norm(velocities)))
+        # the largest norm: sqrt is monotonic, so taken once, of the largest square
+        return float(np.sqrt(np.max(np.add.reduce(velocities * velocities, axis=1))))

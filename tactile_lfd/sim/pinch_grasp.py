@@ -126,6 +126,7 @@ class PinchGrasp(base.Task):
         self.rig = None
         self._stroke: Stroke | None = None
         self._targets: SubstepTargets | None = None
+        self._touch: tuple[float, np.ndarray] | None = None  # lift, contacts after a step
 
     # --- episode ------------------------------------------------------------------------
 
@@ -297,7 +298,8 @@ class PinchGrasp(base.Task):
     def _evaluate(self, physics: Physics) -> None:
         """Update the hold timer and decide the outcome, if the episode is over."""
         time = physics.data.time
-        held = self.is_held(physics)
+        self._touch = physics.object_lift(), physics.object_contacts()
+        held = self._held(*self._touch)
         self._was_held = self._was_held or held
         if held and self.schedule.grasp_time is None:
             self.schedule.grasp_time = time
@@ -312,11 +314,11 @@ class PinchGrasp(base.Task):
             and time - self._held_since >= self.settings.hold_duration - 1e-9
         ):
             self.outcome = Outcome.SUCCESS
-        elif self.settings.terminate_on_drop and self._dropped(physics, held):
+        elif self.settings.terminate_on_drop and self._dropped(held):
             self.outcome = Outcome.DROPPED
 
-    def _dropped(self, physics: Physics, held: bool) -> bool:
-        return self._was_held and not held and physics.object_on_table()
+    def _dropped(self, held: bool) -> bool:
+        return self._was_held and not held and bool(self._touch[1][2] > 0)  # on the table
 
     def end_by_time_limit(self, physics: Physics) -> None:
         """Set the outcome of an episode cut by the time limit."""
@@ -330,8 +332,12 @@ class PinchGrasp(base.Task):
         return 1.0 if self.outcome == Outcome.SUCCESS else 0.0
 
     def get_reward(self, physics: Physics) -> float:
-        """1 while held, else ``0.25 c (1 + h)`` (module docstring)."""
-        lift, contacts = physics.object_lift(), physics.object_contacts()
+        """1 while held, else ``0.25 c (1 + h)`` (module docstring), after :meth:`after_step`.
+
+        Of the lift and contacts that :meth:`after_step` evaluated (the physics has not moved
+        since; before the first step, of the physics now).
+        """
+        lift, contacts = self._touch or (physics.object_lift(), physics.object_contacts())
         if self._held(lift, contacts):
             return 1.0
         touching = int(np.count_nonzero(contacts[:2] > 0)) / len(SIDES)

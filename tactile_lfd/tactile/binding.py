@@ -61,7 +61,6 @@ class TaxelBinding:
         self._frame_geom = int(self._geoms[0])  # the skin sphere sits at the sensor frame
         self._is_skin = np.zeros(model.ngeom, dtype=bool)  # geom id -> one of this sensor's
         self._is_skin[self._geoms] = True
-        self._wrench = np.zeros(6)
 
     def read(self, model: mujoco.MjModel, data: mujoco.MjData) -> TaxelState:
         """The current taxel state (valid after ``mj_step`` / ``mj_forward``).
@@ -78,18 +77,21 @@ class TaxelBinding:
             return TaxelState(depth=depth, shear=np.zeros(2), normal_force=0.0)
         contacts = data.contact
         on_first, on_second = self._is_skin[contacts.geom].T
-        tangents = contacts.frame[:, 3:].reshape(-1, 2, 3)  # each contact's two tangent axes
-        wrench = self._wrench
+        hits = np.flatnonzero(on_first | on_second)
+        wrenches = np.empty((len(hits), 6))  # in each contact's frame: normal, two tangents
+        for row, i in enumerate(hits.tolist()):
+            mujoco.mj_contactForce(model, data, i, wrenches[row])
+        tangents = contacts.frame[:, 3:].reshape(-1, 2, 3)[hits]  # each contact's tangent axes
+        forces = np.matmul(wrenches[:, None, 1:3], tangents)[:, 0]  # (k, 3) world frame
+        # The contact force acts on geom2 along +frame (normal from geom1 to geom2): on the
+        # skin when it is geom2, the opposite when it is geom1. Summed in contact order.
+        forces[~on_second[hits]] *= -1.0
         tangential = np.zeros(3)
+        for force in forces:
+            tangential += force
         normal_force = 0.0
-        for i in np.flatnonzero(on_first | on_second).tolist():
-            # The contact force acts on geom2 along +frame (normal from geom1 to geom2).
-            mujoco.mj_contactForce(model, data, i, wrench)
-            if on_second[i]:
-                tangential += wrench[1:3] @ tangents[i]
-            else:
-                tangential -= wrench[1:3] @ tangents[i]
-            normal_force += wrench[0]
+        for value in wrenches[:, 0].tolist():
+            normal_force += value
         rotation = data.geom_xmat[self._frame_geom].reshape(3, 3)  # sensor -> world
         shear = (tangential @ rotation)[:2]
         return TaxelState(depth=depth, shear=shear, normal_force=float(normal_force))
