@@ -10,9 +10,9 @@ so a frame is a deterministic function of the displacement and an undeformed sen
 
 Speed: the background (window, vignetting, noise) is precomputed; pins are splatted in
 float32 from a bank of pre-blurred sprites at ``SUBPIXEL x SUBPIXEL`` sub-pixel phases with
-one ``np.add.at`` into a reused buffer covering only the box of pixels the sprites reach
-(indices and weights in reused buffers too), and that box alone is added to the background
-with saturating ``cv2.add``; an undeformed sensor's frame is a copy of the reference.
+one ``np.add.at`` into a reused buffer covering only the band of rows the sprites reach, and
+that band alone is added to the background with saturating ``cv2.add``; an undeformed
+sensor's frame is a copy of the reference.
 
 Geometry: pixel ``(col, row) = centre + scale * (u, v)``, where ``(u, v)`` are the
 normalised image coordinates of :mod:`tactile_lfd.tactile.layout` (sensor x -> right,
@@ -122,18 +122,15 @@ class PinRenderer:
             cfg.pin_radius * self._window, cfg.blur_sigma * self._window
         )  # (SUBPIXEL**2, K), (K, 2)
         self._sprites = sprites.astype(np.float32)
-        self._offset_cols, self._offset_rows = offsets.T  # (K,) each
+        self._offsets = offsets[:, 1] * self.width + offsets[:, 0]  # (K,) flat
         # Anchors stay where every sprite pixel lies inside the frame.
         self._low = -offsets.min(axis=0)[:, None]  # (2, 1): (col, row)
         self._high = (np.array([self.width - 1, self.height - 1]) - offsets.max(axis=0))[:, None]
-        # sprite pixels left of / above and right of / below the anchor: (col, row) each
-        self._before, self._after = self._low[:, 0], offsets.max(axis=0)
-        # render's scratch buffers: light, and the (P, K) pixel indices and weights
-        self._light = np.empty(self.height * self.width, dtype=np.float32)
-        self._index = np.empty((self.num_pins, len(offsets)), dtype=np.intp)
-        self._weight = np.empty((self.num_pins, len(offsets)), dtype=np.float32)
+        self._rows_above = int(self._low[1, 0])  # sprite rows above / below the anchor
+        self._rows_below = int(offsets[:, 1].max())
+        self._light = np.empty(self.height * self.width, dtype=np.float32)  # render's scratch
         self._background = self._draw_background(cfg, rng)
-        self._reference = self._draw(np.zeros((self.num_pins, 2)))
+        self._reference = self._draw(self.pin_pixels(np.zeros((self.num_pins, 2))))
         self._reference.flags.writeable = False
 
     def _radial(self, points: np.ndarray) -> np.ndarray:
@@ -180,36 +177,27 @@ class PinRenderer:
         centres = self.pin_pixels(displacement)
         if not np.any(displacement):  # the undeformed sensor (a signed zero moves no pin)
             return self._reference.copy()
-        return self._draw(displacement, centres)
+        return self._draw(centres)
 
-    def _draw(self, displacement: np.ndarray, centres: np.ndarray | None = None) -> np.ndarray:
-        """:meth:`render` without the shortcut at rest (``centres``: the pin pixels)."""
-        if centres is None:
-            centres = self.pin_pixels(displacement)
+    def _draw(self, centres: np.ndarray) -> np.ndarray:
+        """The frame of pins at ``centres`` ``(P, 2)`` pixels (:meth:`render` at rest too)."""
         vignetted = 1.0 - self._vignetting * np.minimum(self._radial(centres), 1.0)
         brightness = (self._brightness * vignetted).astype(np.float32)  # (P,)
         fine = np.floor(centres.T * SUBPIXEL).astype(np.intp)  # (2, P): (col, row)
         pixel, phase = np.divmod(fine, SUBPIXEL)
         col, row = np.minimum(np.maximum(pixel, self._low), self._high)  # anchors, (P,) each
-        # Light only falls on the box of pixels the sprites reach: accumulate it there.
-        left, top = int(col.min()) - self._before[0], int(row.min()) - self._before[1]
-        right, bottom = int(col.max()) + self._after[0] + 1, int(row.max()) + self._after[1] + 1
-        width = right - left
-        index = np.add(
-            ((row - top) * width + (col - left))[:, None],
-            self._offset_rows * width + self._offset_cols,
-            out=self._index,
-        )  # (P, K) in the box
-        weight = np.take(
-            self._sprites, phase[1] * SUBPIXEL + phase[0], axis=0, out=self._weight, mode="clip"
-        )  # (P, K)
+        # Light only falls on the band of rows the sprites reach: accumulate it there.
+        top = int(row.min()) - self._rows_above
+        bottom = int(row.max()) + self._rows_below + 1
+        index = ((row - top) * self.width + col)[:, None] + self._offsets  # (P, K) in the band
+        weight = self._sprites[phase[1] * SUBPIXEL + phase[0]]  # (P, K)
         weight *= brightness[:, None]
-        light = self._light[: (bottom - top) * width]
+        light = self._light[: (bottom - top) * self.width]
         light.fill(0.0)
         np.add.at(light, index.ravel(), weight.ravel())
-        pins = cv2.convertScaleAbs(light.reshape(-1, width))  # (rows, cols) uint8, saturating
-        frame = self._background.copy()
-        box = frame[top:bottom, left:right]  # OpenCV writes into the view
-        background = self._background[top:bottom, left:right]
-        cv2.add(background, cv2.cvtColor(pins, cv2.COLOR_GRAY2RGB), dst=box)
+        pins = cv2.convertScaleAbs(light.reshape(-1, self.width))  # (rows, W) uint8, saturating
+        frame = np.empty_like(self._background)
+        frame[:top], frame[bottom:] = self._background[:top], self._background[bottom:]
+        band = frame[top:bottom]  # contiguous, so OpenCV writes into it
+        cv2.add(self._background[top:bottom], cv2.cvtColor(pins, cv2.COLOR_GRAY2RGB), dst=band)
         return frame
