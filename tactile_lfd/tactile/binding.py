@@ -85,10 +85,12 @@ class TaxelBinding:
         forces = np.matmul(wrenches[:, None, 1:3], tangents)[:, 0]  # (k, 3) world frame
         # The contact force acts on geom2 along +frame (normal from geom1 to geom2): on the
         # skin when it is geom2, the opposite when it is geom1. Summed in contact order.
-        forces[~on_second[hits]] *= -1.0
         tangential = np.zeros(3)
-        for force in forces:
-            tangential += force
+        for force, skin_is_second in zip(forces, on_second[hits].tolist(), strict=True):
+            if skin_is_second:
+                tangential += force
+            else:
+                tangential -= force
         normal_force = 0.0
         for value in wrenches[:, 0].tolist():
             normal_force += value
