@@ -9,15 +9,17 @@ rounds (medians count; the machine is shared):
   stepped with ``mujoco.mj_step``, sensors on in the last substep of each control step only,
   as the environment needs them; the replay must end in the environment's final ``qpos``
   bit for bit, or the benchmark fails;
-* **env without rendering**: the environment with ``render_tactile=False`` (physics, task
-  logic, taxel reads, observations);
+* **env without rendering**: ``env.step`` with ``render_tactile=False`` (physics, task
+  logic, taxel reads, observations), replaying the same commands (planned before the
+  timing, so the policy does not count; it must end in the same ``qpos`` too);
 * **env + tactile 128x128 x2** and **640x480 x2**: both TacTips rendering a frame per
   control step (60 Hz).
 
 With ``--baseline DIR`` every round also runs the three environment cases from the package
-in ``DIR`` (e.g. a ``git worktree`` of an older commit) in a subprocess, so a change is
-measured before and after in one run. Writes ``benchmarks/results/sim.json`` and prints a
-Markdown table.
+in ``DIR`` (e.g. ``git worktree add --detach /tmp/base edbf3ac``, the env before it was made
+thin) in a subprocess on the same core, so a change is measured before and after in one run
+(its rows are labelled with ``DIR``'s commit). Writes ``benchmarks/results/sim.json`` and
+prints a Markdown table.
 
     OMP_NUM_THREADS=1 python benchmarks/bench_sim.py [--seconds 5] [--rounds 5] \\
         [--baseline DIR] [--tiny]
@@ -32,6 +34,8 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -66,13 +70,50 @@ def _env(seconds: float, **kwargs: Any) -> PinchGraspEnvironment:
     return sim.load("pinch_grasp", seed=0, time_limit=seconds, hold_duration=1e9, **kwargs)
 
 
-def measure_env(kwargs: dict[str, Any], seconds: float) -> float:
-    """Simulated seconds per wall second of one roll-and-lift episode of ``seconds``."""
+@dataclass
+class Episode:
+    """The roll-and-lift of the first episode of seed 0 (:func:`_env`), as played once.
+
+    Attributes:
+        actions: ``(T, 12)`` the commands of its ``T`` control steps.
+        final_qpos: The state it ended in (every replay must end there, bit for bit).
+    """
+
+    actions: np.ndarray
+    final_qpos: np.ndarray
+
+
+def play(env: PinchGraspEnvironment, on_step: Callable[[Any], None] | None = None) -> Episode:
+    """Play :func:`open_loop.run`'s roll-and-lift in a fresh ``env``, keeping its commands.
+
+    ``on_step`` is called with every time step, the first included.
+    """
+    time_step = env.reset()
+    radius = env.task.sensors[SIDES[0]].cfg.radius
+    plan = open_loop.roll_and_lift(env.physics, radius, env.task.home_pose)
+    dt, actions = env.control_timestep(), []
+    while True:
+        if on_step is not None:
+            on_step(time_step)
+        if time_step.last():
+            return Episode(np.array(actions), env.physics.data.qpos.copy())
+        actions.append(plan(env.physics.data.time + dt))
+        time_step = env.step(actions[-1])
+
+
+def measure_env(kwargs: dict[str, Any], seconds: float, episode: Episode) -> float:
+    """Simulated seconds per wall second of ``env.step`` replaying ``episode``'s commands.
+
+    The commands are the policy, planned before the timing: only the environment counts.
+    """
     env = _env(seconds, **kwargs)
-    env.reset()  # builds the renderers' caches outside the timing
+    env.reset()  # the first episode of the seed, as played
     start = time.perf_counter()
-    open_loop.run(env)
+    for action in episode.actions:
+        env.step(action)
     wall = time.perf_counter() - start
+    if not np.array_equal(env.physics.data.qpos, episode.final_qpos):
+        raise RuntimeError(f"the env with {kwargs} left the episode's trajectory")
     return env.physics.data.time / wall
 
 
@@ -108,12 +149,11 @@ class BareReplay:
             mocap_quat.append(quat)
             forces.append(targets.pushes)
 
-        open_loop.run(env, on_step=record)
+        self.episode = play(env, on_step=record)
         self.n_sub_steps = env.task.settings.n_sub_steps
         self.mocap_pos, self.mocap_quat = np.concatenate(mocap_pos), np.concatenate(mocap_quat)
         self.forces = np.concatenate(forces)
         self.object_body = env.physics.model.name2id("object", "body")
-        self.final_qpos = self.data.qpos.copy()
 
     def measure(self) -> float:
         """Simulated seconds per wall second of the replay (checked against the env's end)."""
@@ -132,9 +172,16 @@ class BareReplay:
             mujoco.mj_step(model, data)
         wall = time.perf_counter() - start
         opt.disableflags = flags
-        if not np.array_equal(data.qpos, self.final_qpos):
+        if not np.array_equal(data.qpos, self.episode.final_qpos):
             raise RuntimeError("the bare replay left the environment's trajectory")
         return (data.time - start_time) / wall
+
+
+def baseline_name(folder: Path) -> str:
+    """The checkout's short commit (its folder's name if it is no git checkout)."""
+    command = ["git", "-C", str(folder), "rev-parse", "--short", "HEAD"]
+    done = subprocess.run(command, capture_output=True, text=True)
+    return done.stdout.strip() if done.returncode == 0 else folder.name
 
 
 def baseline_round(folder: Path, seconds: float) -> dict[str, float]:
@@ -150,18 +197,23 @@ def baseline_round(folder: Path, seconds: float) -> dict[str, float]:
     return json.loads(done.stdout.splitlines()[-1])
 
 
-def env_round(seconds: float) -> dict[str, float]:
+def env_round(seconds: float, episode: Episode) -> dict[str, float]:
     """One round of the environment cases in this process."""
-    return {name: measure_env(kwargs, seconds) for name, kwargs in ENV_CASES.items()}
+    return {name: measure_env(kwargs, seconds, episode) for name, kwargs in ENV_CASES.items()}
 
 
-def _table(cases: dict[str, dict[str, float]]) -> str:
+def _table(cases: dict[str, dict[str, Any]], targets: dict[str, dict[str, Any]]) -> str:
     lines = ["| case | real-time factor | vs bare physics |", "|---|---:|---:|"]
     lines += [
         f"| {name} | {c['real_time_factor']:.1f}x | {c['vs_bare_physics']:.2f} |"
         for name, c in cases.items()
     ]
-    return "\n".join(lines)
+    met = [
+        f"{name}, {t['figure'].replace('_', ' ')} >= {t['at_least']:g}: "
+        f"{cases[name][t['figure']]:.2f}, {'met' if t['met'] else 'NOT met'}"
+        for name, t in targets.items()
+    ]
+    return "\n".join([*lines, "", "Targets: " + "; ".join(met) + "."])
 
 
 def main() -> None:
@@ -174,19 +226,21 @@ def main() -> None:
     if "--worker" in sys.argv:  # a baseline round: the figures as one JSON line
         args = parser.parse_args()
         cv2.setNumThreads(1)
-        print(json.dumps(env_round(args.seconds)))
+        episode = play(_env(args.seconds, render_tactile=False))
+        print(json.dumps(env_round(args.seconds, episode)))
         return
     args = parse(parser, {"seconds": 0.1, "rounds": 1})
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core, for the baseline too
     cv2.setNumThreads(1)
     load_before = os.getloadavg()[0]
     bare = BareReplay(args.seconds)
+    label = None if args.baseline is None else baseline_name(args.baseline)
     samples: dict[str, list[float]] = {}
     for _ in range(args.rounds):
-        figures = {BARE: bare.measure(), **env_round(args.seconds)}
+        figures = {BARE: bare.measure(), **env_round(args.seconds, bare.episode)}
         if args.baseline is not None:
             base = baseline_round(args.baseline, args.seconds)
-            figures.update({f"{name} (baseline)": s for name, s in base.items()})
+            figures.update({f"{name}, {label}": s for name, s in base.items()})
         for name, speed in figures.items():
             samples.setdefault(name, []).append(speed)
     speeds = {name: statistics.median(s) for name, s in samples.items()}
@@ -194,22 +248,23 @@ def main() -> None:
         name: {"real_time_factor": s, "vs_bare_physics": s / speeds[BARE], "samples": samples[name]}
         for name, s in speeds.items()
     }
+    targets = {
+        name: {"figure": f, "at_least": v, "met": cases[name][f] >= v}
+        for name, (f, v) in TARGETS.items()
+    }
     payload = {
         "unit": "simulated seconds per wall second (real-time factor), one core",
         "simulated_seconds": args.seconds,
         "rounds": args.rounds,
-        "baseline": None if args.baseline is None else str(args.baseline),
-        "targets": {
-            name: {"figure": f, "at_least": v, "met": cases[name][f] >= v}
-            for name, (f, v) in TARGETS.items()
-        },
+        "baseline": args.baseline and {"path": str(args.baseline), "commit": label},
+        "targets": targets,
         "physics_rate_hz": 960,
         "control_rate_hz": 60,
         "cases": cases,
         "load_average_1min": {"start": load_before, "end": os.getloadavg()[0]},
         "machine": {"mujoco": mujoco.__version__},
     }
-    save("sim", payload, _table(cases), args.tiny)
+    save("sim", payload, _table(cases, targets), args.tiny)
 
 
 if __name__ == "__main__":
