@@ -133,6 +133,8 @@ class PinchGrasp(base.Task):
     def initialize_episode(self, physics: Physics) -> None:
         """Place the end-effectors at home and the object at a random pose near the middle."""
         self._reset_episode_state()
+        self._timestep = physics.timestep()
+        self._substep_offsets = self._timestep * np.arange(self.settings.n_sub_steps)
         init: InitialPoseConfig = self.settings.initial_pose
         x, y = self.random.uniform(-init.position_range, init.position_range, size=2)
         yaw = np.deg2rad(self.random.uniform(-init.yaw_range_deg, init.yaw_range_deg))
@@ -203,14 +205,13 @@ class PinchGrasp(base.Task):
             raise ValueError(f"the action must have shape ({ACTION_DIM},), got {action.shape}")
         self._command_stream = self._command + self._fractions * (action - self._command)
         poses = self._command_stream.reshape(-1, 2, POSE_DIM)
-        positions = np.ascontiguousarray(poses[..., :3])
+        positions = poses[..., :3]
         quats = rotvec_to_quat(poses[..., 3:])
         if self.rig is not None and self.rig.moves_arms:
             positions, quats = self.rig.to_world(positions, quats)
-        timestep = physics.timestep()
-        times = physics.data.time + timestep * np.arange(len(poses))
+        times = physics.data.time + self._substep_offsets
         self._targets = SubstepTargets(positions, quats, self.schedule.forces(times))
-        self._plan_knock_off(physics, times, timestep)
+        self._plan_knock_off(physics, times, self._timestep)
         self._previous_command, self._command = self._command, action.copy()
 
     @property

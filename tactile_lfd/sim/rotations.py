@@ -27,13 +27,16 @@ def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     """
     rotvec = np.asarray(rotvec, dtype=float)
     angle = norm(rotvec)
-    # sin(a/2)/a, with its Taylor expansion near 0
-    scale = np.where(
-        angle > _SMALL_ANGLE,
-        np.sin(angle / 2) / np.maximum(angle, _SMALL_ANGLE),
-        0.5 - angle**2 / 48,
-    )
-    return np.concatenate([np.cos(angle / 2), rotvec * scale], axis=-1)
+    half = angle / 2
+    if np.all(angle > _SMALL_ANGLE):  # the usual case, the same numbers with fewer operations
+        scale = np.sin(half) / angle
+    else:  # sin(a/2)/a, with its Taylor expansion near 0
+        scale = np.where(
+            angle > _SMALL_ANGLE,
+            np.sin(half) / np.maximum(angle, _SMALL_ANGLE),
+            0.5 - angle**2 / 48,
+        )
+    return np.concatenate([np.cos(half), rotvec * scale], axis=-1)
 
 
 def quat_to_rotvec(quat: np.ndarray) -> np.ndarray:
