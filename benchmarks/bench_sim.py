@@ -28,6 +28,7 @@ prints a Markdown table.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import statistics
@@ -63,6 +64,28 @@ TARGETS = {
     "env + tactile 640x480 x2": ("real_time_factor", 10.0),
 }
 """Case: (figure, the least it should reach)."""
+
+
+class Stopwatch:
+    """Wall-clock and CPU seconds (of this thread) of a ``with`` block.
+
+    As in :mod:`timeit`, the garbage collector is off in the block (after a collection), so
+    that the earlier cases' garbage is not swept in a later case's time.
+    """
+
+    def __enter__(self) -> Stopwatch:
+        gc.collect()
+        gc.disable()
+        self.wall, self.cpu = time.perf_counter(), time.thread_time()
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self.wall, self.cpu = time.perf_counter() - self.wall, time.thread_time() - self.cpu
+        gc.enable()
+
+    def speeds(self, simulated: float) -> dict[str, float]:
+        """Simulated seconds per CPU second and per wall second."""
+        return {"cpu": simulated / self.cpu, "wall": simulated / self.wall}
 
 
 def _env(seconds: float, **kwargs: Any) -> PinchGraspEnvironment:
@@ -101,20 +124,19 @@ def play(env: PinchGraspEnvironment, on_step: Callable[[Any], None] | None = Non
         time_step = env.step(actions[-1])
 
 
-def measure_env(kwargs: dict[str, Any], seconds: float, episode: Episode) -> float:
+def measure_env(kwargs: dict[str, Any], seconds: float, episode: Episode) -> dict[str, float]:
     """Simulated seconds per wall second of ``env.step`` replaying ``episode``'s commands.
 
     The commands are the policy, planned before the timing: only the environment counts.
     """
     env = _env(seconds, **kwargs)
     env.reset()  # the first episode of the seed, as played
-    start = time.perf_counter()
-    for action in episode.actions:
-        env.step(action)
-    wall = time.perf_counter() - start
+    with Stopwatch() as watch:
+        for action in episode.actions:
+            env.step(action)
     if not np.array_equal(env.physics.data.qpos, episode.final_qpos):
         raise RuntimeError(f"the env with {kwargs} left the episode's trajectory")
-    return env.physics.data.time / wall
+    return watch.speeds(env.physics.data.time)
 
 
 class BareReplay:
@@ -155,8 +177,8 @@ class BareReplay:
         self.forces = np.concatenate(forces)
         self.object_body = env.physics.model.name2id("object", "body")
 
-    def measure(self) -> float:
-        """Simulated seconds per wall second of the replay (checked against the env's end)."""
+    def measure(self) -> dict[str, float]:
+        """Simulated seconds per CPU and wall second of the replay (checked against its end)."""
         model, data = self.model, self.data
         mujoco.mj_setState(model, data, self._start, self._spec)
         mujoco.mj_forward(model, data)
@@ -165,16 +187,15 @@ class BareReplay:
         skip = flags | mujoco.mjtDisableBit.mjDSBL_SENSOR
         pos, quat, xfrc = data.mocap_pos, data.mocap_quat, data.xfrc_applied[self.object_body]
         start_time = data.time
-        start = time.perf_counter()
-        for i in range(len(self.forces)):
-            opt.disableflags = flags if i % self.n_sub_steps == last else skip
-            pos[:], quat[:], xfrc[:3] = self.mocap_pos[i], self.mocap_quat[i], self.forces[i]
-            mujoco.mj_step(model, data)
-        wall = time.perf_counter() - start
+        with Stopwatch() as watch:
+            for i in range(len(self.forces)):
+                opt.disableflags = flags if i % self.n_sub_steps == last else skip
+                pos[:], quat[:], xfrc[:3] = self.mocap_pos[i], self.mocap_quat[i], self.forces[i]
+                mujoco.mj_step(model, data)
         opt.disableflags = flags
         if not np.array_equal(data.qpos, self.episode.final_qpos):
             raise RuntimeError("the bare replay left the environment's trajectory")
-        return (data.time - start_time) / wall
+        return watch.speeds(data.time - start_time)
 
 
 def baseline_name(folder: Path) -> str:
@@ -184,7 +205,7 @@ def baseline_name(folder: Path) -> str:
     return done.stdout.strip() if done.returncode == 0 else folder.name
 
 
-def baseline_round(folder: Path, seconds: float) -> dict[str, float]:
+def baseline_round(folder: Path, seconds: float) -> dict[str, dict[str, float]]:
     """One round of the environment cases with the package in ``folder``, in a subprocess."""
     done = subprocess.run(
         [sys.executable, __file__, "--worker", "--seconds", str(seconds)],
@@ -197,15 +218,19 @@ def baseline_round(folder: Path, seconds: float) -> dict[str, float]:
     return json.loads(done.stdout.splitlines()[-1])
 
 
-def env_round(seconds: float, episode: Episode) -> dict[str, float]:
+def env_round(seconds: float, episode: Episode) -> dict[str, dict[str, float]]:
     """One round of the environment cases in this process."""
     return {name: measure_env(kwargs, seconds, episode) for name, kwargs in ENV_CASES.items()}
 
 
 def _table(cases: dict[str, dict[str, Any]], targets: dict[str, dict[str, Any]]) -> str:
-    lines = ["| case | real-time factor | vs bare physics |", "|---|---:|---:|"]
+    lines = [
+        "| case | real-time factor (CPU) | vs bare physics (CPU) | real-time factor (wall) |",
+        "|---|---:|---:|---:|",
+    ]
     lines += [
-        f"| {name} | {c['real_time_factor']:.1f}x | {c['vs_bare_physics']:.2f} |"
+        f"| {name} | {c['real_time_factor']:.1f}x | {c['vs_bare_physics']:.2f} "
+        f"| {c['wall']['real_time_factor']:.1f}x |"
         for name, c in cases.items()
     ]
     met = [
@@ -214,6 +239,19 @@ def _table(cases: dict[str, dict[str, Any]], targets: dict[str, dict[str, Any]])
         for name, t in targets.items()
     ]
     return "\n".join([*lines, "", "Targets: " + "; ".join(met) + "."])
+
+
+def _case(samples: dict[str, dict[str, list[float]]], name: str) -> dict[str, Any]:
+    """The medians of one case, by CPU time (the main figures) and by wall clock."""
+    by_clock = {
+        clock: {
+            "real_time_factor": statistics.median(values),
+            "vs_bare_physics": statistics.median(values) / statistics.median(samples[BARE][clock]),
+            "samples": values,
+        }
+        for clock, values in samples[name].items()
+    }
+    return {**by_clock["cpu"], "wall": by_clock["wall"]}
 
 
 def main() -> None:
@@ -235,25 +273,23 @@ def main() -> None:
     load_before = os.getloadavg()[0]
     bare = BareReplay(args.seconds)
     label = None if args.baseline is None else baseline_name(args.baseline)
-    samples: dict[str, list[float]] = {}
+    samples: dict[str, dict[str, list[float]]] = {}
     for _ in range(args.rounds):
         figures = {BARE: bare.measure(), **env_round(args.seconds, bare.episode)}
         if args.baseline is not None:
             base = baseline_round(args.baseline, args.seconds)
             figures.update({f"{name}, {label}": s for name, s in base.items()})
-        for name, speed in figures.items():
-            samples.setdefault(name, []).append(speed)
-    speeds = {name: statistics.median(s) for name, s in samples.items()}
-    cases = {
-        name: {"real_time_factor": s, "vs_bare_physics": s / speeds[BARE], "samples": samples[name]}
-        for name, s in speeds.items()
-    }
+        for name, speeds in figures.items():
+            for clock, speed in speeds.items():
+                samples.setdefault(name, {}).setdefault(clock, []).append(speed)
+    cases = {name: _case(samples, name) for name in samples}
     targets = {
         name: {"figure": f, "at_least": v, "met": cases[name][f] >= v}
         for name, (f, v) in TARGETS.items()
     }
     payload = {
-        "unit": "simulated seconds per wall second (real-time factor), one core",
+        "unit": "simulated seconds per CPU second of the measuring thread (real-time factor), "
+        "one core; 'wall': per wall-clock second (the same on a quiet machine)",
         "simulated_seconds": args.seconds,
         "rounds": args.rounds,
         "baseline": args.baseline and {"path": str(args.baseline), "commit": label},
