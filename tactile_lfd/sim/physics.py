@@ -198,6 +198,10 @@ class Physics(mujoco.Physics):
             self.named.data.qpos[f"{side}_ee"] = np.concatenate([pose[i, :3], quats[i]])
             self.named.data.qvel[f"{side}_ee"] = 0.0
 
+    def object_position(self) -> np.ndarray:
+        """The object's centre, ``(3,)`` (a view of ``xpos``: read, do not keep)."""
+        return self._raw.xpos[self._object_body]
+
     def object_pose(self) -> np.ndarray:
         """The object's pose, ``(7,)`` position + quaternion (wxyz)."""
         body = self._object_body
@@ -256,4 +260,4 @@ class Physics(mujoco.Physics):
         """The largest linear speed of any body, m/s (every joint of the scene is free)."""
         velocities = self._raw.qvel.reshape(-1, 6)[:, :3]
         # the largest norm: sqrt is monotonic, so taken once, of the largest square
-        return float(np.sqrt(np.max(np.add.reduce(velocities * velocities, axis=1))))
+        return float(np.sqrt(np.add.reduce(velocities * velocities, axis=1).max()))

@@ -292,9 +292,9 @@ class PinchGrasp(base.Task):
         return lift >= self.settings.lift_height and bool(np.all(contacts[:2] > 0))
 
     def _out_of_workspace(self, physics: Physics) -> bool:
-        position = physics.object_pose()[:3]
+        x, y, z = physics.object_position().tolist()
         hx, hy, hz = self.settings.workspace_half_extent
-        return bool(abs(position[0]) > hx or abs(position[1]) > hy or not -0.02 < position[2] < hz)
+        return abs(x) > hx or abs(y) > hy or not -0.02 < z < hz
 
     def _evaluate(self, physics: Physics) -> None:
         """Update the hold timer and decide the outcome, if the episode is over."""

@@ -76,17 +76,18 @@ class TaxelBinding:
         if data.ncon == 0:
             return TaxelState(depth=depth, shear=np.zeros(2), normal_force=0.0)
         contacts = data.contact
-        on_first, on_second = self._is_skin[contacts.geom].T
-        hits = np.flatnonzero(on_first | on_second)
+        # (contact, 0 or 1) of every skin geom in a contact: rows in contact order, column 1
+        # where the skin is geom2 (a body's geoms never touch each other, so one per contact)
+        hits, second = np.nonzero(self._is_skin[contacts.geom])
         wrenches = np.empty((len(hits), 6))  # in each contact's frame: normal, two tangents
         for row, i in enumerate(hits.tolist()):
             mujoco.mj_contactForce(model, data, i, wrenches[row])
-        tangents = contacts.frame[:, 3:].reshape(-1, 2, 3)[hits]  # each contact's tangent axes
+        tangents = contacts.frame[hits, 3:].reshape(-1, 2, 3)  # each contact's tangent axes
         forces = np.matmul(wrenches[:, None, 1:3], tangents)[:, 0]  # (k, 3) world frame
         # The contact force acts on geom2 along +frame (normal from geom1 to geom2): on the
         # skin when it is geom2, the opposite when it is geom1. Summed in contact order.
         tangential = np.zeros(3)
-        for force, skin_is_second in zip(forces, on_second[hits].tolist(), strict=True):
+        for force, skin_is_second in zip(forces, second.tolist(), strict=True):
             if skin_is_second:
                 tangential += force
             else:
