@@ -289,7 +289,7 @@ class PinchGrasp(base.Task):
 
     def _held(self, lift: float, contacts: np.ndarray) -> bool:
         """Held, from the lift and :meth:`Physics.object_contacts`."""
-        return lift >= self.settings.lift_height and bool(np.all(contacts[:2] > 0))
+        return lift >= self.settings.lift_height and bool(contacts[:2].all())  # counts >= 0
 
     def _out_of_workspace(self, physics: Physics) -> bool:
         x, y, z = physics.object_position().tolist()
@@ -341,7 +341,7 @@ class PinchGrasp(base.Task):
         lift, contacts = self._touch or (physics.object_lift(), physics.object_contacts())
         if self._held(lift, contacts):
             return 1.0
-        touching = int(np.count_nonzero(contacts[:2] > 0)) / len(SIDES)
+        touching = int(np.count_nonzero(contacts[:2])) / len(SIDES)
         lift = np.clip(lift / self.settings.lift_height, 0.0, 1.0)
         return float(0.25 * touching * (1.0 + lift))
 

@@ -61,6 +61,14 @@ class TaxelBinding:
         self._frame_geom = int(self._geoms[0])  # the skin sphere sits at the sensor frame
         self._is_skin = np.zeros(model.ngeom, dtype=bool)  # geom id -> one of this sensor's
         self._is_skin[self._geoms] = True
+        self._data: mujoco.MjData | None = None  # the data of the views below
+        self._depth_view = self._rotation = np.empty(0)
+
+    def _bind(self, data: mujoco.MjData) -> None:
+        """Views of ``data``'s depths ``(P,)`` and sensor rotation ``(3, 3)`` (cheaper reads)."""
+        self._data = data
+        self._depth_view = data.sensordata[self._depth]
+        self._rotation = data.geom_xmat[self._frame_geom].reshape(3, 3)  # sensor -> world
 
     def read(self, model: mujoco.MjModel, data: mujoco.MjData) -> TaxelState:
         """The current taxel state (valid after ``mj_step`` / ``mj_forward``).
@@ -72,7 +80,9 @@ class TaxelBinding:
         Returns:
             A :class:`TaxelState`: depth ``(P,)`` m, shear ``(2,)`` N, normal force N.
         """
-        depth = np.array(data.sensordata[self._depth])
+        if data is not self._data:
+            self._bind(data)
+        depth = self._depth_view.copy()
         if data.ncon == 0:
             return TaxelState(depth=depth, shear=np.zeros(2), normal_force=0.0)
         contacts = data.contact
@@ -95,6 +105,5 @@ class TaxelBinding:
         normal_force = 0.0
         for value in wrenches[:, 0].tolist():
             normal_force += value
-        rotation = data.geom_xmat[self._frame_geom].reshape(3, 3)  # sensor -> world
-        shear = (tangential @ rotation)[:2]
+        shear = (tangential @ self._rotation)[:2]
         return TaxelState(depth=depth, shear=shear, normal_force=float(normal_force))
