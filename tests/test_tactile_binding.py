@@ -73,3 +73,20 @@ def test_reads_dm_control_physics(rig):
         physics.step()
     state = binding.read(physics.model.ptr, physics.data.ptr)
     assert state.in_contact and state.depth.max() > 0.001
+
+
+def test_one_pass_over_both_sensors_reads_what_each_binding_reads():
+    from tactile_lfd import sim
+    from tactile_lfd.sim import open_loop
+    from tactile_lfd.tactile.binding import TaxelReader
+
+    env = sim.load("pinch_grasp", seed=0, render_tactile=False, time_limit=1.6)
+    open_loop.run(env)  # ends with both tips pressed on the desk and closing on the vial
+    model, data = env.physics.model.ptr, env.physics.data.ptr
+    bindings = tuple(sensor.binding(model) for sensor in env.task.sensors.values())
+    together = TaxelReader(bindings, model).read(model, data)
+    for binding, state in zip(bindings, together, strict=True):
+        alone = binding.read(model, data)
+        assert state.in_contact and alone.normal_force == state.normal_force
+        assert alone.depth.tobytes() == state.depth.tobytes()
+        assert alone.shear.tobytes() == state.shear.tobytes()

@@ -41,6 +41,7 @@ from tactile_lfd.sim.rotations import rotvec_to_quat
 from tactile_lfd.sim.scene import KNOCKER_RADIUS, SIDES, prefix
 from tactile_lfd.sim.schema import InitialPoseConfig, TaskConfig
 from tactile_lfd.sim.uncertainty import Rig, RigSample
+from tactile_lfd.tactile.binding import TaxelReader
 from tactile_lfd.tactile.schema import TactipConfig
 from tactile_lfd.tactile.sensor import TacTip
 from tactile_lfd.tactile.state import TaxelState
@@ -109,6 +110,8 @@ class PinchGrasp(base.Task):
         self._fractions = np.arange(1, n + 1)[:, None] / n
         self.outcome: Outcome | None = None
         self.schedule = PushSchedule()
+        self._reader: TaxelReader | None = None  # both sensors in one pass over the contacts
+        self._reader_model: object = None
         self._rig = Rig(settings.uncertainty, obj)
         self.rig: RigSample | None = None
         self._reset_episode_state()
@@ -370,7 +373,10 @@ class PinchGrasp(base.Task):
     def read_taxels(self, physics: Physics) -> dict[str, TaxelState]:
         """Both sensors' taxel states, by side."""
         model, data = physics.model.ptr, physics.data.ptr
-        return {side: sensor.read(model, data) for side, sensor in self.sensors.items()}
+        if self._reader is None or self._reader_model is not model:
+            bindings = tuple(sensor.binding(model) for sensor in self.sensors.values())
+            self._reader, self._reader_model = TaxelReader(bindings, model), model
+        return dict(zip(self.sensors, self._reader.read(model, data), strict=True))
 
     def get_observation(self, physics: Physics) -> collections.OrderedDict[str, np.ndarray]:
         """Observations in the order of :meth:`observation_spec`."""

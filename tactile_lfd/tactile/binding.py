@@ -59,16 +59,16 @@ class TaxelBinding:
             [_require_id(model, mujoco.mjtObj.mjOBJ_GEOM, prefix + g) for g in SKIN_GEOMS]
         )
         self._frame_geom = int(self._geoms[0])  # the skin sphere sits at the sensor frame
-        self._is_skin = np.zeros(model.ngeom, dtype=bool)  # geom id -> one of this sensor's
-        self._is_skin[self._geoms] = True
         self._data: mujoco.MjData | None = None  # the data of the views below
         self._depth_view = self._rotation = np.empty(0)
+        self._alone = TaxelReader((self,), model)
 
-    def _bind(self, data: mujoco.MjData) -> None:
-        """Views of ``data``'s depths ``(P,)`` and sensor rotation ``(3, 3)`` (cheaper reads)."""
-        self._data = data
-        self._depth_view = data.sensordata[self._depth]
-        self._rotation = data.geom_xmat[self._frame_geom].reshape(3, 3)  # sensor -> world
+    def bind(self, data: mujoco.MjData) -> None:
+        """Keep views of ``data``'s depths ``(P,)`` and sensor rotation ``(3, 3)``."""
+        if data is not self._data:
+            self._data = data
+            self._depth_view = data.sensordata[self._depth]
+            self._rotation = data.geom_xmat[self._frame_geom].reshape(3, 3)  # sensor -> world
 
     def read(self, model: mujoco.MjModel, data: mujoco.MjData) -> TaxelState:
         """The current taxel state (valid after ``mj_step`` / ``mj_forward``).
@@ -80,30 +80,56 @@ class TaxelBinding:
         Returns:
             A :class:`TaxelState`: depth ``(P,)`` m, shear ``(2,)`` N, normal force N.
         """
-        if data is not self._data:
-            self._bind(data)
-        depth = self._depth_view.copy()
+        return self._alone.read(model, data)[0]
+
+
+class TaxelReader:
+    """Reads several TacTips of one model in one pass over the contacts.
+
+    Each state is bit for bit what its own :meth:`TaxelBinding.read` gives: every sensor sums
+    its contacts in contact order.
+
+    Args:
+        bindings: The sensors' bindings.
+        model: Their model.
+    """
+
+    def __init__(self, bindings: tuple[TaxelBinding, ...], model: mujoco.MjModel) -> None:
+        self.bindings = bindings
+        self._owner = np.full(model.ngeom, -1)  # geom id -> index of its sensor, or -1
+        for index, binding in enumerate(bindings):
+            self._owner[binding._geoms] = index
+
+    def read(self, model: mujoco.MjModel, data: mujoco.MjData) -> list[TaxelState]:
+        """Every sensor's taxel state, in the order of ``bindings``."""
+        for binding in self.bindings:
+            binding.bind(data)
+        depths = [binding._depth_view.copy() for binding in self.bindings]
         if data.ncon == 0:
-            return TaxelState(depth=depth, shear=np.zeros(2), normal_force=0.0)
+            return [TaxelState(depth=d, shear=np.zeros(2), normal_force=0.0) for d in depths]
         contacts = data.contact
-        # (contact, 0 or 1) of every skin geom in a contact: rows in contact order, column 1
-        # where the skin is geom2 (a body's geoms never touch each other, so one per contact)
-        hits, second = np.nonzero(self._is_skin[contacts.geom])
+        owners = self._owner[contacts.geom]  # (ncon, 2)
+        # every (contact, side) where a skin geom is: contacts in order, side 1 where the skin
+        # is geom2 (a body's geoms never touch each other: one side per contact and sensor)
+        hits, second = np.nonzero(owners >= 0)
         wrenches = np.empty((len(hits), 6))  # in each contact's frame: normal, two tangents
         for row, i in enumerate(hits.tolist()):
             mujoco.mj_contactForce(model, data, i, wrenches[row])
         tangents = contacts.frame[hits, 3:].reshape(-1, 2, 3)  # each contact's tangent axes
         forces = np.matmul(wrenches[:, None, 1:3], tangents)[:, 0]  # (k, 3) world frame
-        # The contact force acts on geom2 along +frame (normal from geom1 to geom2): on the
-        # skin when it is geom2, the opposite when it is geom1. Summed in contact order.
-        tangential = np.zeros(3)
-        for force, skin_is_second in zip(forces, second.tolist(), strict=True):
+        tangential = [np.zeros(3) for _ in self.bindings]
+        normal = [0.0 for _ in self.bindings]
+        sides, owned = second.tolist(), owners[hits, second].tolist()
+        rows = zip(forces, owned, sides, wrenches[:, 0].tolist(), strict=True)
+        for force, owner, skin_is_second, normal_force in rows:
+            # The contact force acts on geom2 along +frame (normal from geom1 to geom2): on
+            # the skin when it is geom2, the opposite when it is geom1.
             if skin_is_second:
-                tangential += force
+                tangential[owner] += force
             else:
-                tangential -= force
-        normal_force = 0.0
-        for value in wrenches[:, 0].tolist():
-            normal_force += value
-        shear = (tangential @ self._rotation)[:2]
-        return TaxelState(depth=depth, shear=shear, normal_force=float(normal_force))
+                tangential[owner] -= force
+            normal[owner] += normal_force
+        return [
+            TaxelState(depth=depth, shear=(t @ binding._rotation)[:2], normal_force=float(n))
+            for binding, depth, t, n in zip(self.bindings, depths, tangential, normal, strict=True)
+        ]

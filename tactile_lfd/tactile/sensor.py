@@ -48,10 +48,14 @@ class TacTip:
                 (dm_control: ``physics.model.ptr``).
             data: Its data (``physics.data.ptr``), after a step or ``mj_forward``.
         """
+        return self.binding(model).read(model, data)
+
+    def binding(self, model: mujoco.MjModel) -> TaxelBinding:
+        """The sensor's binding to ``model`` (made on first use or when the model changes)."""
         if model is not self._model:
             self._binding = TaxelBinding(model, self.prefix, self.layout.num_pins)
             self._model = model
-        return self._binding.read(model, data)
+        return self._binding
 
     def displacement(self, state: TaxelState) -> np.ndarray:
         """Pin displacement ``(P, 2)`` in normalised image units for a taxel state."""
