@@ -256,8 +256,13 @@ class Physics(mujoco.Physics):
         """Whether the object touches the table (a geom of the world body)."""
         return bool(self.object_contacts()[2] > 0)
 
+    @functools.cached_property
+    def _linear_velocities(self) -> np.ndarray:
+        """A view of every free joint's linear velocity in ``qvel``, ``(bodies, 3)``."""
+        return self._raw.qvel.reshape(-1, 6)[:, :3]
+
     def max_speed(self) -> float:
         """The largest linear speed of any body, m/s (every joint of the scene is free)."""
-        velocities = self._raw.qvel.reshape(-1, 6)[:, :3]
+        velocities = self._linear_velocities
         # the largest norm: sqrt is monotonic, so taken once, of the largest square
         return float(np.sqrt(np.add.reduce(velocities * velocities, axis=1).max()))

@@ -51,10 +51,13 @@ def quat_to_rotvec(quat: np.ndarray) -> np.ndarray:
     quat = np.asarray(quat, dtype=float)
     quat = quat / norm(quat)
     quat = np.where(quat[..., :1] < 0, -quat, quat)  # the shorter way round: angle <= pi
-    sin_half = norm(quat[..., 1:])
+    vector = quat[..., 1:]
+    sin_half = norm(vector)
     angle = 2 * np.arctan2(sin_half, quat[..., :1])
-    scale = np.where(sin_half > _SMALL_ANGLE, angle / np.maximum(sin_half, _SMALL_ANGLE), 2.0)
-    return quat[..., 1:] * scale
+    large = sin_half > _SMALL_ANGLE
+    if large.all():  # the usual case, the same numbers with fewer operations
+        return vector * (angle / sin_half)
+    return vector * np.where(large, angle / np.maximum(sin_half, _SMALL_ANGLE), 2.0)
 
 
 def quat_multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
