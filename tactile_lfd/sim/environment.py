@@ -40,6 +40,7 @@ class PinchGraspEnvironment(control.Environment):
         super().__init__(
             physics, task, time_limit=time_limit, n_sub_steps=n_sub_steps, legacy_step=False
         )
+        self._raw = physics.model.ptr, physics.data.ptr  # MjModel, MjData: cheaper to reach
         self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
         self._saved = np.empty(mujoco.mj_stateSize(physics.model.ptr, self._state_spec))
         self.divergence: str | None = None
@@ -74,7 +75,7 @@ class PinchGraspEnvironment(control.Environment):
         """
         if self._reset_next_step:
             return self.reset()
-        model, data = self._physics.model.ptr, self._physics.data.ptr
+        model, data = self._raw
         mujoco.mj_getState(model, data, self._saved, self._state_spec)
         try:
             self._task.before_step(action, self._physics)

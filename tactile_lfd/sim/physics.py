@@ -211,9 +211,14 @@ class Physics(mujoco.Physics):
     def _object_geom(self) -> int:
         return self.model.name2id("object", "geom")
 
+    @functools.cached_property
+    def _object_size(self) -> np.ndarray:
+        """A view of the object's ``geom_size`` (the rig's draws change it in place)."""
+        return self.model.ptr.geom_size[self._object_geom]
+
     def object_radius(self) -> float:
         """The cylinder's radius."""
-        return float(self.model.ptr.geom_size[self._object_geom, 0])
+        return float(self._object_size[0])
 
     table: RigSample | None = None
     """The episode's moved table (``task.uncertainty``), or ``None``: its top is z = 0."""
@@ -239,9 +244,15 @@ class Physics(mujoco.Physics):
         data = self._raw
         if data.ncon == 0:
             return np.zeros(3, dtype=np.intp)
-        bodies = self.model.ptr.geom_bodyid[data.contact.geom[: data.ncon]]  # (ncon, 2)
+        geom_body, nbody = self._geom_bodies
+        bodies = geom_body[data.contact.geom[: data.ncon]]  # (ncon, 2)
         touched = bodies[:, ::-1][bodies == self._object_body]  # the object's partners
-        return np.bincount(touched, minlength=self.model.nbody)[self._contact_bodies]
+        return np.bincount(touched, minlength=nbody)[self._contact_bodies]
+
+    @functools.cached_property
+    def _geom_bodies(self) -> tuple[np.ndarray, int]:
+        """Every geom's body id ``(ngeom,)``, and the number of bodies."""
+        return self.model.ptr.geom_bodyid, self.model.nbody
 
     @functools.cached_property
     def _contact_bodies(self) -> np.ndarray:

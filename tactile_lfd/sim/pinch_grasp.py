@@ -345,7 +345,7 @@ class PinchGrasp(base.Task):
         if self._held(lift, contacts):
             return 1.0
         touching = int(np.count_nonzero(contacts[:2])) / len(SIDES)
-        lift = np.clip(lift / self.settings.lift_height, 0.0, 1.0)
+        lift = min(max(lift / self.settings.lift_height, 0.0), 1.0)  # np.clip's, on floats
         return float(0.25 * touching * (1.0 + lift))
 
     # --- observations -------------------------------------------------------------------
