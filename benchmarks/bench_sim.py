@@ -242,11 +242,17 @@ def _table(cases: dict[str, dict[str, Any]], targets: dict[str, dict[str, Any]])
 
 
 def _case(samples: dict[str, dict[str, list[float]]], name: str) -> dict[str, Any]:
-    """The medians of one case, by CPU time (the main figures) and by wall clock."""
+    """The medians of one case, by CPU time (the main figures) and by wall clock.
+
+    The ratio to bare physics is the median of each round's ratio (its cases ran one after
+    the other, so a slower spell of the machine slows both).
+    """
     by_clock = {
         clock: {
             "real_time_factor": statistics.median(values),
-            "vs_bare_physics": statistics.median(values) / statistics.median(samples[BARE][clock]),
+            "vs_bare_physics": statistics.median(
+                [v / bare for v, bare in zip(values, samples[BARE][clock], strict=True)]
+            ),
             "samples": values,
         }
         for clock, values in samples[name].items()
