@@ -12,6 +12,8 @@ Public API (names are stable; the sim task and the data pipeline call them):
 
   - ``.read(model, data) -> TaxelState``: depth ``(P,)`` m, shear ``(2,)`` N (sensor x, y),
     ``normal_force`` N. dm_control: ``read(physics.model.ptr, physics.data.ptr)``.
+  - ``.binding(model) -> TaxelBinding``: its binding; ``binding.TaxelReader(bindings,
+    model).read(model, data)`` reads several sensors in one pass over the contacts.
   - ``.displacement(state) -> (P, 2)``: pin displacement, normalised image units.
   - ``.render(state) -> (H, W, 3) uint8``: the raw camera frame.
   - ``.reference_frame() -> (H, W, 3) uint8``: the undeformed frame (read-only); equals
