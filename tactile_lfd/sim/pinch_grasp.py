@@ -36,11 +36,12 @@ from dm_env import specs
 from tactile_lfd.sim.knock_off import Stroke, plan_stroke
 from tactile_lfd.sim.objects import ObjectSpec
 from tactile_lfd.sim.perturbations import Push, PushSchedule, RandomPushes, as_pushes
-from tactile_lfd.sim.physics import POSE_DIM, Physics, poses_to_vector
+from tactile_lfd.sim.physics import POSE_DIM, Physics, SubstepTargets, poses_to_vector
 from tactile_lfd.sim.rotations import rotvec_to_quat
 from tactile_lfd.sim.scene import KNOCKER_RADIUS, SIDES, prefix
 from tactile_lfd.sim.schema import InitialPoseConfig, TaskConfig
 from tactile_lfd.sim.uncertainty import Rig, RigSample
+from tactile_lfd.tactile.binding import TaxelReader
 from tactile_lfd.tactile.schema import TactipConfig
 from tactile_lfd.tactile.sensor import TacTip
 from tactile_lfd.tactile.state import TaxelState
@@ -109,6 +110,8 @@ class PinchGrasp(base.Task):
         self._fractions = np.arange(1, n + 1)[:, None] / n
         self.outcome: Outcome | None = None
         self.schedule = PushSchedule()
+        self._reader: TaxelReader | None = None  # both sensors in one pass over the contacts
+        self._reader_model: object = None
         self._rig = Rig(settings.uncertainty, obj)
         self.rig: RigSample | None = None
         self._reset_episode_state()
@@ -125,13 +128,16 @@ class PinchGrasp(base.Task):
         self._was_held = False
         self.rig = None
         self._stroke: Stroke | None = None
-        self._knocker_path: np.ndarray | None = None
+        self._targets: SubstepTargets | None = None
+        self._touch: tuple[float, np.ndarray] | None = None  # lift, contacts after a step
 
     # --- episode ------------------------------------------------------------------------
 
     def initialize_episode(self, physics: Physics) -> None:
         """Place the end-effectors at home and the object at a random pose near the middle."""
         self._reset_episode_state()
+        self._timestep = physics.timestep()
+        self._substep_offsets = self._timestep * np.arange(self.settings.n_sub_steps)
         init: InitialPoseConfig = self.settings.initial_pose
         x, y = self.random.uniform(-init.position_range, init.position_range, size=2)
         yaw = np.deg2rad(self.random.uniform(-init.yaw_range_deg, init.yaw_range_deg))
@@ -156,9 +162,10 @@ class PinchGrasp(base.Task):
     def _measured_now(self, physics: Physics) -> np.ndarray:
         """The measured poses ``(12,)`` now.
 
-        With arm errors, the stream's last row (the same instant, transformed once).
+        After the first step, the stream's last row: the same instant (the kinematics of the
+        last substep, or of the restored state after a divergence), converted once.
         """
-        if self.rig is not None and self.rig.moves_arms and physics.data.time > 0:
+        if physics.data.time > 0:
             return self._proprio_stream[-1].copy()
         return self._measured(physics.ee_poses())
 
@@ -201,25 +208,23 @@ class PinchGrasp(base.Task):
             raise ValueError(f"the action must have shape ({ACTION_DIM},), got {action.shape}")
         self._command_stream = self._command + self._fractions * (action - self._command)
         poses = self._command_stream.reshape(-1, 2, POSE_DIM)
-        self._target_positions = np.ascontiguousarray(poses[..., :3])
-        self._target_quats = rotvec_to_quat(poses[..., 3:])
+        positions = poses[..., :3]
+        quats = rotvec_to_quat(poses[..., 3:])
         if self.rig is not None and self.rig.moves_arms:
-            self._target_positions, self._target_quats = self.rig.to_world(
-                self._target_positions, self._target_quats
-            )
-        timestep = physics.timestep()
-        times = physics.data.time + timestep * np.arange(len(poses))
-        self._push_forces = np.stack([self.schedule.force(t) for t in times])
-        self._plan_knock_off(physics, times, timestep)
+            positions, quats = self.rig.to_world(positions, quats)
+        times = physics.data.time + self._substep_offsets
+        self._targets = SubstepTargets(positions, quats, self.schedule.forces(times))
+        self._plan_knock_off(physics, times, self._timestep)
         self._previous_command, self._command = self._command, action.copy()
 
-    def before_substep(self, physics: Physics, index: int) -> None:
-        """Set substep ``index``'s targets and push force (planned in :meth:`before_step`)."""
-        physics.drive(
-            self._target_positions[index], self._target_quats[index], self._push_forces[index]
-        )
-        if self._knocker_path is not None:
-            physics.drive_knocker(self._knocker_path[index], self._stroke.quat)
+    @property
+    def targets(self) -> SubstepTargets | None:
+        """The inputs of the last control step's substeps (``None`` before the first step)."""
+        return self._targets
+
+    def advance(self, physics: Physics) -> None:
+        """Run the substeps planned by :meth:`before_step`, recording the measured poses."""
+        physics.run_substeps(self._targets, self._pose_stream)
 
     def _plan_knock_off(self, physics: Physics, times: np.ndarray, timestep: float) -> None:
         """Start the knock-off once due, and plan the rod's path over this step's ``times``.
@@ -232,21 +237,24 @@ class PinchGrasp(base.Task):
         if self._stroke is None and due and times[0] >= grasp_time + knock_off.onset:
             pose = physics.object_pose()
             self._stroke = plan_stroke(
-                times[0], pose[:3], pose[3:], physics.object_lift(), physics.object_radius(),
-                KNOCKER_RADIUS, knock_off.speed, knock_off.clearance,
+                times[0],
+                pose[:3],
+                pose[3:],
+                physics.object_lift(),
+                physics.object_radius(),
+                KNOCKER_RADIUS,
+                knock_off.speed,
+                knock_off.clearance,
             )
-        active = self._stroke is not None and times[0] - timestep < self._stroke.end
-        self._knocker_path = self._stroke.positions(times) if active else None
+        if self._stroke is not None and times[0] - timestep < self._stroke.end:
+            self._targets.knocker = self._stroke.positions(times)
+            self._targets.knocker_quat = self._stroke.quat
 
     def _pending(self, time: float) -> bool:
         """Whether a push or the knock-off is under way or still to come."""
         if self.settings.knock_off.enabled and (self._stroke is None or time < self._stroke.end):
             return True
         return self.schedule.pending(time)
-
-    def after_substep(self, physics: Physics, index: int) -> None:
-        """Record the measured poses of substep ``index``."""
-        physics.read_ee_poses(self._pose_stream[index])
 
     def after_step(self, physics: Physics) -> None:
         """Convert the substeps' poses, update the hold timer and decide the outcome."""
@@ -268,7 +276,8 @@ class PinchGrasp(base.Task):
 
     def divergence(self, physics: Physics) -> str | None:
         """Why the state is unphysical (non-finite, or faster than ``divergence_speed``)."""
-        if not (np.all(np.isfinite(physics.data.qpos)) and np.all(np.isfinite(physics.data.qvel))):
+        data = physics.data.ptr
+        if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
             return "non-finite state"
         speed = physics.max_speed()
         if speed > self.settings.divergence_speed:
@@ -279,19 +288,22 @@ class PinchGrasp(base.Task):
 
     def is_held(self, physics: Physics) -> bool:
         """Lifted by ``lift_height`` and touched by both tips."""
-        return physics.object_lift() >= self.settings.lift_height and all(
-            physics.tip_contacts(side) > 0 for side in SIDES
-        )
+        return self._held(physics.object_lift(), physics.object_contacts())
+
+    def _held(self, lift: float, contacts: np.ndarray) -> bool:
+        """Held, from the lift and :meth:`Physics.object_contacts`."""
+        return lift >= self.settings.lift_height and bool(contacts[:2].all())  # counts >= 0
 
     def _out_of_workspace(self, physics: Physics) -> bool:
-        position = physics.object_pose()[:3]
+        x, y, z = physics.object_position().tolist()
         hx, hy, hz = self.settings.workspace_half_extent
-        return bool(abs(position[0]) > hx or abs(position[1]) > hy or not -0.02 < position[2] < hz)
+        return abs(x) > hx or abs(y) > hy or not -0.02 < z < hz
 
     def _evaluate(self, physics: Physics) -> None:
         """Update the hold timer and decide the outcome, if the episode is over."""
         time = physics.data.time
-        held = self.is_held(physics)
+        self._touch = physics.object_lift(), physics.object_contacts()
+        held = self._held(*self._touch)
         self._was_held = self._was_held or held
         if held and self.schedule.grasp_time is None:
             self.schedule.grasp_time = time
@@ -306,11 +318,11 @@ class PinchGrasp(base.Task):
             and time - self._held_since >= self.settings.hold_duration - 1e-9
         ):
             self.outcome = Outcome.SUCCESS
-        elif self.settings.terminate_on_drop and self._dropped(physics, held):
+        elif self.settings.terminate_on_drop and self._dropped(held):
             self.outcome = Outcome.DROPPED
 
-    def _dropped(self, physics: Physics, held: bool) -> bool:
-        return self._was_held and not held and physics.object_on_table()
+    def _dropped(self, held: bool) -> bool:
+        return self._was_held and not held and bool(self._touch[1][2] > 0)  # on the table
 
     def end_by_time_limit(self, physics: Physics) -> None:
         """Set the outcome of an episode cut by the time limit."""
@@ -324,11 +336,16 @@ class PinchGrasp(base.Task):
         return 1.0 if self.outcome == Outcome.SUCCESS else 0.0
 
     def get_reward(self, physics: Physics) -> float:
-        """1 while held, else ``0.25 c (1 + h)`` (module docstring)."""
-        if self.is_held(physics):
+        """1 while held, else ``0.25 c (1 + h)`` (module docstring), after :meth:`after_step`.
+
+        Of the lift and contacts that :meth:`after_step` evaluated (the physics has not moved
+        since; before the first step, of the physics now).
+        """
+        lift, contacts = self._touch or (physics.object_lift(), physics.object_contacts())
+        if self._held(lift, contacts):
             return 1.0
-        touching = sum(physics.tip_contacts(side) > 0 for side in SIDES) / len(SIDES)
-        lift = np.clip(physics.object_lift() / self.settings.lift_height, 0.0, 1.0)
+        touching = int(np.count_nonzero(contacts[:2])) / len(SIDES)
+        lift = min(max(lift / self.settings.lift_height, 0.0), 1.0)  # np.clip's, on floats
         return float(0.25 * touching * (1.0 + lift))
 
     # --- observations -------------------------------------------------------------------
@@ -356,7 +373,10 @@ class PinchGrasp(base.Task):
     def read_taxels(self, physics: Physics) -> dict[str, TaxelState]:
         """Both sensors' taxel states, by side."""
         model, data = physics.model.ptr, physics.data.ptr
-        return {side: sensor.read(model, data) for side, sensor in self.sensors.items()}
+        if self._reader is None or self._reader_model is not model:
+            bindings = tuple(sensor.binding(model) for sensor in self.sensors.values())
+            self._reader, self._reader_model = TaxelReader(bindings, model), model
+        return dict(zip(self.sensors, self._reader.read(model, data), strict=True))
 
     def get_observation(self, physics: Physics) -> collections.OrderedDict[str, np.ndarray]:
         """Observations in the order of :meth:`observation_spec`."""

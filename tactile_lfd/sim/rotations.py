@@ -7,6 +7,15 @@ import numpy as np
 _SMALL_ANGLE = 1e-8
 
 
+def norm(vectors: np.ndarray) -> np.ndarray:
+    """Euclidean norms ``(..., 1)`` of ``vectors`` ``(..., k)`` (float).
+
+    ``np.linalg.norm(vectors, axis=-1, keepdims=True)``, the same arithmetic bit for bit,
+    without its argument handling (a few microseconds a call, several calls a control step).
+    """
+    return np.sqrt(np.add.reduce(vectors * vectors, axis=-1, keepdims=True))
+
+
 def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     """Quaternion of a rotation vector.
 
@@ -17,14 +26,17 @@ def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
         ``(..., 4)`` unit quaternions ``w, x, y, z``.
     """
     rotvec = np.asarray(rotvec, dtype=float)
-    angle = np.linalg.norm(rotvec, axis=-1, keepdims=True)
-    # sin(a/2)/a, with its Taylor expansion near 0
-    scale = np.where(
-        angle > _SMALL_ANGLE,
-        np.sin(angle / 2) / np.maximum(angle, _SMALL_ANGLE),
-        0.5 - angle**2 / 48,
-    )
-    return np.concatenate([np.cos(angle / 2), rotvec * scale], axis=-1)
+    angle = norm(rotvec)
+    half = angle / 2
+    if np.all(angle > _SMALL_ANGLE):  # the usual case, the same numbers with fewer operations
+        scale = np.sin(half) / angle
+    else:  # sin(a/2)/a, with its Taylor expansion near 0
+        scale = np.where(
+            angle > _SMALL_ANGLE,
+            np.sin(half) / np.maximum(angle, _SMALL_ANGLE),
+            0.5 - angle**2 / 48,
+        )
+    return np.concatenate([np.cos(half), rotvec * scale], axis=-1)
 
 
 def quat_to_rotvec(quat: np.ndarray) -> np.ndarray:
@@ -37,12 +49,15 @@ def quat_to_rotvec(quat: np.ndarray) -> np.ndarray:
         ``(..., 3)`` axis times angle (radians).
     """
     quat = np.asarray(quat, dtype=float)
-    quat = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+    quat = quat / norm(quat)
     quat = np.where(quat[..., :1] < 0, -quat, quat)  # the shorter way round: angle <= pi
-    sin_half = np.linalg.norm(quat[..., 1:], axis=-1, keepdims=True)
+    vector = quat[..., 1:]
+    sin_half = norm(vector)
     angle = 2 * np.arctan2(sin_half, quat[..., :1])
-    scale = np.where(sin_half > _SMALL_ANGLE, angle / np.maximum(sin_half, _SMALL_ANGLE), 2.0)
-    return quat[..., 1:] * scale
+    large = sin_half > _SMALL_ANGLE
+    if large.all():  # the usual case, the same numbers with fewer operations
+        return vector * (angle / sin_half)
+    return vector * np.where(large, angle / np.maximum(sin_half, _SMALL_ANGLE), 2.0)
 
 
 def quat_multiply(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:

@@ -11,7 +11,8 @@ so a frame is a deterministic function of the displacement and an undeformed sen
 Speed: the background (window, vignetting, noise) is precomputed; pins are splatted in
 float32 from a bank of pre-blurred sprites at ``SUBPIXEL x SUBPIXEL`` sub-pixel phases with
 one ``np.add.at`` into a reused buffer covering only the band of rows the sprites reach, and
-that band alone is added to the background with saturating ``cv2.add``.
+that band alone is added to the background with saturating ``cv2.add``; an undeformed
+sensor's frame is a copy of the reference.
 
 Geometry: pixel ``(col, row) = centre + scale * (u, v)``, where ``(u, v)`` are the
 normalised image coordinates of :mod:`tactile_lfd.tactile.layout` (sensor x -> right,
@@ -129,7 +130,7 @@ class PinRenderer:
         self._rows_below = int(offsets[:, 1].max())
         self._light = np.empty(self.height * self.width, dtype=np.float32)  # render's scratch
         self._background = self._draw_background(cfg, rng)
-        self._reference = self.render(np.zeros((self.num_pins, 2)))
+        self._reference = self._draw(self.pin_pixels(np.zeros((self.num_pins, 2))))
         self._reference.flags.writeable = False
 
     def _radial(self, points: np.ndarray) -> np.ndarray:
@@ -174,6 +175,12 @@ class PinRenderer:
             ``(H, W, 3)`` uint8 RGB frame.
         """
         centres = self.pin_pixels(displacement)
+        if not np.any(displacement):  # the undeformed sensor (a signed zero moves no pin)
+            return self._reference.copy()
+        return self._draw(centres)
+
+    def _draw(self, centres: np.ndarray) -> np.ndarray:
+        """The frame of pins at ``centres`` ``(P, 2)`` pixels (:meth:`render` at rest too)."""
         vignetted = 1.0 - self._vignetting * np.minimum(self._radial(centres), 1.0)
         brightness = (self._brightness * vignetted).astype(np.float32)  # (P,)
         fine = np.floor(centres.T * SUBPIXEL).astype(np.intp)  # (2, P): (col, row)
