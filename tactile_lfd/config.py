@@ -187,14 +187,16 @@ def validate(cfg: DictConfig) -> DictConfig:
     ``stage`` and ``policy.monitor`` against their names, the numeric bounds
     (:data:`POSITIVE`, :data:`NON_NEGATIVE`, :data:`FRACTIONS`, :data:`ODD`, :data:`UPPER`),
     the CAE's input size, Lightning's precision and progress bar, and the evaluation's
-    objects and directions (:func:`tactile_lfd.evaluation.protocols.check`) and the rig's
-    uncertainty ranges (:func:`tactile_lfd.sim.uncertainty.check`): the whole config,
+    objects and directions (:func:`tactile_lfd.evaluation.protocols.check`), the rig's
+    uncertainty ranges (:func:`tactile_lfd.sim.uncertainty.check`) and the arms' gains'
+    signs (:func:`tactile_lfd.sim.panda.controller.check_signs`): the whole config,
     whichever stages run.
 
     Raises:
         ValueError: Naming the key, its value and the valid values or range.
     """
     from tactile_lfd.evaluation.protocols import check as check_protocols
+    from tactile_lfd.sim.panda.controller import check_signs as check_arm
     from tactile_lfd.sim.uncertainty import as_config as check_uncertainty
 
     stage_names(cfg.stage)
@@ -206,6 +208,8 @@ def validate(cfg: DictConfig) -> DictConfig:
     _check_models(cfg)
     check_protocols(cfg)
     check_uncertainty(cfg.task.uncertainty)
+    if cfg.robot.arm is not None:
+        check_arm(cfg.robot.arm)
     return cfg
 
 

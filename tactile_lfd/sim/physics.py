@@ -78,6 +78,8 @@ class Physics(mujoco.Physics):
         raw.mocap_pos[self._mocap_ids] = positions
         raw.mocap_quat[self._mocap_ids] = quats
         raw.xfrc_applied[self._object_body, :3] = push
+        if self.arms is not None:
+            self.arms.apply(self.model.ptr, raw)
 
     @functools.cached_property
     def _knocker_mocap(self) -> int:
@@ -101,6 +103,9 @@ class Physics(mujoco.Physics):
         pose = np.asarray(pose, dtype=float).reshape(2, POSE_DIM)
         quats = rotvec_to_quat(pose[:, 3:])
         self.drive(pose[:, :3], quats, np.zeros(3))
+        if self.arms is not None:
+            self.arms.place(self.model.ptr, self._raw, pose[:, :3], quats)
+            return
         for i, side in enumerate(SIDES):
             self.named.data.qpos[f"{side}_ee"] = np.concatenate([pose[i, :3], quats[i]])
             self.named.data.qvel[f"{side}_ee"] = 0.0
@@ -116,6 +121,11 @@ class Physics(mujoco.Physics):
 
     table: RigSample | None = None
     """The episode's moved table (``task.uncertainty``), or ``None``: its top is z = 0."""
+
+    arms: Any = None
+    """The Panda arms' controller (``robot=panda``: a
+    :class:`tactile_lfd.sim.panda.controller.PandaArms`), run at every :meth:`drive`;
+    ``None``: the floating end-effectors on their welds."""
 
     def object_lift(self) -> float:
         """Height of the object's centre above its resting height on the table."""
@@ -143,6 +153,9 @@ class Physics(mujoco.Physics):
         return self._object_contacts_with(0) > 0
 
     def max_speed(self) -> float:
-        """The largest linear speed of any body, m/s (every joint of the scene is free)."""
+        """The largest linear speed of any body, m/s (of the object and the tips with arms)."""
+        if self.arms is not None:
+            tips = self.arms.max_speed(self.model.ptr, self._raw)
+            return max(tips, float(np.linalg.norm(self.named.data.qvel["object"][:3])))
         velocities = self.data.qvel.reshape(-1, 6)[:, :3]
         return float(np.max(np.linalg.norm(velocities, axis=1)))

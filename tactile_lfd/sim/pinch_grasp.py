@@ -17,7 +17,9 @@ when the object is *held* (its centre ``lift_height`` above its resting height, 
 touching it) for ``hold_duration`` seconds after the last push; ``out_of_workspace`` when its
 centre leaves the workspace box; ``dropped`` when it falls back on the table after a hold
 (at once with ``terminate_on_drop``, else at the time limit); ``timeout`` when time runs out
-otherwise; ``physics_diverged`` on NaN, MuJoCo instability warnings or absurd speeds.
+otherwise; ``physics_diverged`` on NaN, MuJoCo instability warnings or absurd speeds;
+with ``robot=panda``, ``joint_limit`` or ``singularity`` when an arm reaches a joint's
+position or velocity limit or a singular posture (:mod:`tactile_lfd.sim.panda.controller`).
 
 Reward, in [0, 1]: 1 while the object is held; otherwise ``0.25 c (1 + h)``, with ``c`` the
 fraction of tips touching the object (0, 0.5 or 1) and ``h`` its lift as a fraction of
@@ -70,6 +72,8 @@ class Outcome(str, enum.Enum):
     OUT_OF_WORKSPACE = "out_of_workspace"
     TIMEOUT = "timeout"
     PHYSICS_DIVERGED = "physics_diverged"
+    JOINT_LIMIT = "joint_limit"
+    SINGULARITY = "singularity"
 
 
 class PinchGrasp(base.Task):
@@ -299,7 +303,10 @@ class PinchGrasp(base.Task):
             self._held_since = time if self._held_since is None else self._held_since
         else:
             self._held_since = None
-        if self._out_of_workspace(physics):
+        fault = physics.arms.fault(physics.data.ptr) if physics.arms is not None else None
+        if fault is not None:
+            self.outcome = Outcome(fault)
+        elif self._out_of_workspace(physics):
             self.outcome = Outcome.OUT_OF_WORKSPACE
         elif (
             self._held_since is not None

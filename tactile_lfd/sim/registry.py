@@ -25,6 +25,7 @@ from omegaconf import DictConfig, OmegaConf
 from tactile_lfd.sim import uncertainty
 from tactile_lfd.sim.environment import PinchGraspEnvironment
 from tactile_lfd.sim.objects import resolve_object
+from tactile_lfd.sim.panda import build_arms
 from tactile_lfd.sim.physics import Physics
 from tactile_lfd.sim.pinch_grasp import PinchGrasp
 from tactile_lfd.sim.scene import SceneSpec, scene_xml
@@ -39,7 +40,7 @@ from tactile_lfd.structured import to_dataclass
 from tactile_lfd.tactile.schema import TactipConfig
 
 SUITE = containers.TaggedTasks()
-ROBOTS = ("floating",)
+ROBOTS = ("floating", "panda")
 SETTINGS = tuple(f.name for f in dataclasses.fields(TaskConfig) if f.name not in ("name", "kwargs"))
 """The task settings a factory accepts as keyword overrides (besides tactile and robot)."""
 
@@ -80,7 +81,8 @@ def build(
 
     Raises:
         TypeError: On an unknown argument (the message lists the valid ones).
-        ValueError: On an unknown object or robot (the message lists the valid ones).
+        ValueError: On an unknown object or robot (the message lists the valid ones), or
+            arm gains that are negative or unstable at the physics rate (``robot=panda``).
     """
     overrides = dict(overrides)
     tactile = to_dataclass(overrides.pop("tactile", None), TactipConfig)
@@ -97,7 +99,10 @@ def build(
         table_friction=settings.table_friction,
         impratio=settings.impratio,
     )
-    physics = Physics.from_xml_string(scene_xml(scene))
+    if robot.name == "panda":
+        physics = build_arms(scene_xml(scene), robot)
+    else:
+        physics = Physics.from_xml_string(scene_xml(scene))
     task = PinchGrasp(obj, tactile, settings, np.asarray(robot.home_pose), random=random)
     return PinchGraspEnvironment(physics, task, settings.time_limit, settings.n_sub_steps)
 

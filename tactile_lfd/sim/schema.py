@@ -175,21 +175,73 @@ class TaskConfig:
 
 
 @dataclass
+class ArmConfig:
+    """Two Franka Panda arms under Cartesian impedance control (``robot=panda``).
+
+    Sources of the defaults: ``docs/ROBOT.md``. Stiffness and damping act on the TacTip's
+    sensor frame (the commanded pose), in the world frame; the build checks they are stable
+    at the physics rate (:func:`tactile_lfd.sim.panda.controller.check_stability`).
+
+    Attributes:
+        base_distance: Each base's distance from the table's centre along x, m.
+        base_height: The bases' height above the table top, m.
+        tip_mount: The TacTip's sensor frame's origin in the flange frame, m: the bracket
+            holds the tip ``z`` below the flange, its axis along the flange's x
+            (:data:`tactile_lfd.sim.panda.mjcf.MOUNT_QUATS`).
+        rest_posture: The seed of the home pose's inverse kinematics, rad (each arm in its
+            own base frame, where the two home poses are the same); the nullspace term
+            pulls towards the home solution.
+        translational_stiffness: N/m.
+        rotational_stiffness: N m/rad.
+        translational_damping: N s/m.
+        rotational_damping: N m s/rad.
+        nullspace_stiffness: N m/rad, towards the home joint posture.
+        nullspace_damping: N m s/rad.
+        max_position_error: The pose error is clipped to this length, m (an unreachable
+            command pulls with a bounded force instead of a runaway one).
+        max_rotation_error: Likewise for the orientation error, rad.
+        joint_limit_margin: A joint this close to a position limit (rad) ends the episode
+            (``joint_limit``); as does one faster than FCI's velocity limit.
+        min_singular_value: The flange Jacobian's smallest singular value (m, rotation rows
+            times :data:`tactile_lfd.sim.panda.controller.ROTATION_LENGTH`) below which the
+            episode ends (``singularity``).
+    """
+
+    base_distance: float = 0.55
+    base_height: float = 0.0
+    tip_mount: list[float] = field(default_factory=lambda: [0.03, 0.0, 0.07])
+    rest_posture: list[float] = field(
+        default_factory=lambda: [0.0, 0.3, 0.0, -2.2, 0.0, 2.5, 0.0]
+    )
+    translational_stiffness: float = 2000.0
+    rotational_stiffness: float = 100.0
+    translational_damping: float = 90.0
+    rotational_damping: float = 10.0
+    nullspace_stiffness: float = 10.0
+    nullspace_damping: float = 2.0
+    max_position_error: float = 0.05
+    max_rotation_error: float = 0.5
+    joint_limit_margin: float = 0.01
+    min_singular_value: float = 0.005
+
+
+@dataclass
 class RobotConfig:
     """How the two end-effectors are driven.
 
     ``floating``: each end-effector is a free, gravity-compensated body welded to a mocap
     target with a soft weld (``weld_solref``/``weld_solimp``), an impedance-like Cartesian
-    controller whose tracking error grows with contact forces. Another robot (e.g. two
-    Panda arms) would be a sibling file of ``conf/robot/floating.yaml`` with its own ``name``.
+    controller whose tracking error grows with contact forces. ``panda``: two Franka Panda
+    arms under Cartesian impedance control (``arm``, :mod:`tactile_lfd.sim.panda`).
 
     Attributes:
-        name: The robot (``floating``).
-        weld_solref: MuJoCo ``solref`` of the welds.
-        weld_solimp: MuJoCo ``solimp`` of the welds.
+        name: The robot (``floating``, ``panda``).
+        weld_solref: MuJoCo ``solref`` of the welds (``floating``).
+        weld_solimp: MuJoCo ``solimp`` of the welds (``floating``).
         home_pose: The episode's initial pose, ``[p_left(3), r_left(3), p_right(3),
             r_right(3)]`` in the action's layout (world frame, metres, rotation vectors);
             the sensors face each other (left +z along +x, right +z along -x).
+        arm: The arms and their controller (``panda``); ``None`` for ``floating``.
     """
 
     name: str = "floating"
@@ -200,6 +252,7 @@ class RobotConfig:
             [-0.07, 0.0, 0.045, 0.0, 1.5707963, 0.0] + [0.07, 0.0, 0.045, 0.0, -1.5707963, 0.0]
         )
     )
+    arm: ArmConfig | None = None
 
 
 def register_sim_configs(cs: ConfigStore) -> None:

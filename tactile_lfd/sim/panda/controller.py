@@ -1,0 +1,294 @@
+"""The Panda arms' Cartesian impedance controller, inverse kinematics and faults.
+
+Control law, per arm and physics step (as ``franka_example_controllers``'
+``cartesian_impedance_example_controller``, on the TacTip's sensor frame)::
+
+    e   = [p_d - p, log(R_d R^T)]          (world frame, clipped to max_*_error)
+    F   = K e - D J dq                     (K, D: diag(translational, rotational))
+    tau = J^T F + (I - J^T J^T+) (k_n (q_rest - q) - d_n dq) + c(q, dq) + g(q)
+
+``c + g`` is MuJoCo's bias force (Coriolis, centrifugal and gravity, recomputed at the
+step's state): the real arm compensates gravity itself and the example adds Coriolis.
+Torques go to one motor per joint whose ``ctrlrange`` is FCI's torque limit.
+
+Faults (:meth:`PandaArms.fault`), checked every control step: a joint within
+``joint_limit_margin`` of a position limit or faster than its velocity limit is
+``joint_limit`` (the real arm's reflexes stop it); the Jacobian's smallest singular value
+below ``min_singular_value`` is ``singularity``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from tactile_lfd.sim.panda import spec
+from tactile_lfd.sim.scene import SIDES
+
+ROTATION_LENGTH = 0.1
+"""Metres per radian of the Jacobian's rotation rows in the singular-value test."""
+STABILITY_BOUND = 2.0
+"""The largest allowed ``eig(M^-1 (h^2 K_q + 2 h D_q))``; the semi-implicit Euler step of
+a damped spring is stable below 4 (:func:`check_stability`), half of it leaves a margin."""
+
+
+class PandaArms:
+    """Both arms' controller, on a compiled :mod:`.mjcf` scene.
+
+    Args:
+        model: The compiled ``mujoco.MjModel``.
+        arm: ``robot.arm`` (:class:`tactile_lfd.sim.schema.ArmConfig`).
+
+    Attributes:
+        rest: ``(2, 7)`` the nullspace's rest posture (the home pose's joints, once placed).
+        detail: What the last fault was, in words (``None``: none).
+    """
+
+    def __init__(self, model: Any, arm: Any) -> None:
+        self.cfg = arm
+        joints = [[model.joint(f"{s}_joint{i}").id for i in range(1, 8)] for s in SIDES]
+        # each arm's joints are a chain: its dofs are consecutive (a slice of the Jacobian)
+        self.qadr = np.array([[model.jnt_qposadr[j] for j in row] for row in joints])
+        self.dadr = np.array([[model.jnt_dofadr[j] for j in row] for row in joints])
+        self.actuators = np.array([[model.actuator(f"{s}_joint{i}").id for i in range(1, 8)]
+                                   for s in SIDES])
+        self._q = _span(self.qadr)
+        self._dq = _span(self.dadr)
+        self._ctrl = _span(self.actuators)
+        self.bodies = [model.body(f"{s}_ee").id for s in SIDES]
+        self.mocap = [model.body_mocapid[model.body(f"{s}_target").id] for s in SIDES]
+        self.stiffness = np.repeat([arm.translational_stiffness, arm.rotational_stiffness], 3)
+        self.damping = np.repeat([arm.translational_damping, arm.rotational_damping], 3)
+        seed = np.asarray(arm.rest_posture, dtype=float)
+        self.seed = np.stack([seed, seed])
+        self.rest = self.seed.copy()
+        self.detail: str | None = None
+        self._jacp = np.zeros((2, 3, model.nv))
+        self._jacr = np.zeros((2, 3, model.nv))
+        self._arm_jac = np.zeros((2, 6, 7))
+        self._bias = np.zeros(model.nv)
+        self._error = np.zeros((2, 6))
+        self._conjugate = np.zeros(4)
+        self._turn = np.zeros(4)
+        self._regulariser = 1e-6 * np.eye(6)
+        self._homes: dict[bytes, np.ndarray] = {}
+
+    # --- kinematics ---------------------------------------------------------------------
+
+    def _kinematics(self, model: Any, data: Any) -> None:
+        """Positions and Jacobians at the current joints (not the last step's)."""
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        for side, body in enumerate(self.bodies):
+            mujoco.mj_jacBody(model, data, self._jacp[side], self._jacr[side], body)
+            start = self.dadr[side, 0]
+            self._arm_jac[side, :3] = self._jacp[side][:, start:start + 7]
+            self._arm_jac[side, 3:] = self._jacr[side][:, start:start + 7]
+
+    def jacobians(self) -> np.ndarray:
+        """``(2, 6, 7)`` the arms' sensor-frame Jacobians of the last :meth:`apply`."""
+        return self._arm_jac
+
+    def _errors(self, data: Any, positions: np.ndarray, quats: np.ndarray) -> np.ndarray:
+        """``(2, 6)`` pose errors towards the targets, world frame (rotation vectors)."""
+        error = self._error
+        error[:, :3] = positions - data.xpos[self.bodies]
+        for side, body in enumerate(self.bodies):
+            mujoco.mju_negQuat(self._conjugate, data.xquat[body])
+            mujoco.mju_mulQuat(self._turn, quats[side], self._conjugate)
+            if self._turn[0] < 0:  # the shorter way round
+                self._turn *= -1.0
+            mujoco.mju_quat2Vel(error[side, 3:], self._turn, 1.0)
+        return error
+
+    # --- control ------------------------------------------------------------------------
+
+    def apply(self, model: Any, data: Any) -> None:
+        """Set the motors' torques for the step about to run, towards the mocap targets."""
+        self._kinematics(model, data)
+        mujoco.mj_comVel(model, data)
+        mujoco.mj_rne(model, data, 0, self._bias)
+        error = self._errors(data, data.mocap_pos[self.mocap], data.mocap_quat[self.mocap])
+        _clip(error[:, :3], self.cfg.max_position_error)
+        _clip(error[:, 3:], self.cfg.max_rotation_error)
+        jac, jac_t = self._arm_jac, self._arm_jac.transpose(0, 2, 1)
+        q, dq = data.qpos[self._q].reshape(2, 7), data.qvel[self._dq].reshape(2, 7)
+        twist = (jac @ dq[..., None])[..., 0]
+        wrench = self.stiffness * error - self.damping * twist
+        posture = self.cfg.nullspace_stiffness * (self.rest - q) - self.cfg.nullspace_damping * dq
+        gram = jac @ jac_t + self._regulariser
+        projected = np.linalg.solve(gram, jac @ posture[..., None])
+        tau = (jac_t @ (wrench[..., None] - projected))[..., 0] + posture
+        data.ctrl[self._ctrl] = (tau + self._bias[self._dq].reshape(2, 7)).ravel()
+
+    # --- placement ----------------------------------------------------------------------
+
+    def place(self, model: Any, data: Any, positions: np.ndarray, quats: np.ndarray) -> None:
+        """Put both arms at rest with their sensor frames at ``positions``/``quats`` ``(2, .)``.
+
+        Raises:
+            ValueError: If a pose is out of the arms' reach (no joint solution within the
+                limits).
+        """
+        key = np.concatenate([positions, quats], axis=-1).tobytes()
+        if key not in self._homes:
+            self._homes[key] = self.solve(model, data, positions, quats)
+        q = self._homes[key]
+        data.qpos[self.qadr] = q
+        data.qvel[self.dadr] = 0.0
+        data.ctrl[self.actuators] = 0.0
+        self.rest = q.copy()
+        self._kinematics(model, data)
+
+    def solve(self, model: Any, data: Any, positions: np.ndarray, quats: np.ndarray,
+              iterations: int = 300, tolerance: float = 1e-9) -> np.ndarray:
+        """Joints ``(2, 7)`` that put the sensor frames at the poses (damped least squares)."""
+        q = self.seed.copy()
+        for _ in range(iterations):
+            data.qpos[self.qadr] = q
+            self._kinematics(model, data)
+            error = self._errors(data, positions, quats)
+            if np.max(np.abs(error)) < tolerance:
+                return q
+            jac = self.jacobians()
+            gram = jac @ jac.transpose(0, 2, 1) + 1e-6 * np.eye(6)
+            step = np.einsum("sji,sj->si", jac, np.linalg.solve(gram, error[..., None])[..., 0])
+            q = np.clip(q + step, spec.Q_MIN, spec.Q_MAX)
+        worst = float(np.max(np.linalg.norm(error[:, :3], axis=1)))
+        raise ValueError(
+            f"robot.home_pose is out of the Panda arms' reach (the inverse kinematics ends "
+            f"{worst * 1e3:.1f} mm away); move it, or robot.arm.base_distance/base_height"
+        )
+
+    # --- faults -------------------------------------------------------------------------
+
+    def fault(self, data: Any) -> str | None:
+        """``joint_limit``, ``singularity`` or ``None`` (module docstring); sets :attr:`detail`."""
+        q, dq = data.qpos[self.qadr], data.qvel[self.dadr]
+        margin = self.cfg.joint_limit_margin
+        near = (q < spec.Q_MIN + margin) | (q > spec.Q_MAX - margin)
+        fast = np.abs(dq) > spec.DQ_MAX
+        if np.any(near | fast):
+            side, joint = np.argwhere(near | fast)[0]
+            what = "position" if near[side, joint] else "velocity"
+            self.detail = f"{SIDES[side]} joint {joint + 1} at its {what} limit"
+            return "joint_limit"
+        smallest = self.singular_values().min(axis=1)
+        if np.any(smallest < self.cfg.min_singular_value):
+            side = int(np.argmin(smallest))
+            self.detail = f"{SIDES[side]} arm singular (sigma_min {smallest[side]:.3g})"
+            return "singularity"
+        self.detail = None
+        return None
+
+    def singular_values(self) -> np.ndarray:
+        """``(2, 6)`` the Jacobians' singular values (rotation rows in metres, module constant)."""
+        jac = self.jacobians().copy()
+        jac[:, 3:] *= ROTATION_LENGTH
+        return np.linalg.svd(jac, compute_uv=False)
+
+    def max_speed(self, model: Any, data: Any) -> float:
+        """The sensor frames' largest linear speed, m/s."""
+        velocity = np.zeros(6)
+        speeds = []
+        for body in self.bodies:
+            mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, body, velocity, 0)
+            speeds.append(np.linalg.norm(velocity[3:]))
+        return float(max(speeds))
+
+
+def _span(indices: np.ndarray) -> slice:
+    """``indices`` ``(2, 7)`` as the one slice they are (both arms' joints are consecutive)."""
+    start = int(indices[0, 0])
+    if not np.array_equal(indices.ravel(), np.arange(start, start + indices.size)):
+        raise ValueError(f"the arms' joints are not consecutive: {indices.tolist()}")
+    return slice(start, start + indices.size)
+
+
+def _clip(vectors: np.ndarray, length: float) -> None:
+    """Shorten rows of ``vectors`` ``(n, 3)`` longer than ``length``, in place."""
+    norms = np.sqrt((vectors * vectors).sum(axis=1))
+    if norms.max() > length:
+        vectors *= np.minimum(1.0, length / np.maximum(norms, 1e-12))[:, None]
+
+
+GAINS = ("translational_stiffness", "rotational_stiffness", "translational_damping",
+         "rotational_damping", "nullspace_stiffness", "nullspace_damping")
+POSITIVE = ("max_position_error", "max_rotation_error", "min_singular_value")
+
+
+def check_signs(arm: Any) -> None:
+    """Fail on a negative gain or a non-positive bound of ``robot.arm``, naming the key.
+
+    Raises:
+        ValueError: ``robot.arm.<key>=<value> is invalid: ...``.
+    """
+    for key in GAINS:
+        if (value := float(getattr(arm, key))) < 0:
+            raise ValueError(f"robot.arm.{key}={value:g} is invalid: it must be 0 or above")
+    for key in (*POSITIVE, "joint_limit_margin"):
+        value = float(getattr(arm, key))
+        if value < 0 or (value == 0 and key in POSITIVE):
+            rule = "above 0" if key in POSITIVE else "0 or above"
+            raise ValueError(f"robot.arm.{key}={value:g} is invalid: it must be {rule}")
+
+
+def _step_matrices(model: Any, data: Any, arms: PandaArms, side: int) -> dict[str, np.ndarray]:
+    """Per gain, the joint-space matrix it multiplies in the step's ``h^2 K_q + 2 h D_q``."""
+    h = model.opt.timestep
+    jac = arms.jacobians()[side]
+    rows = {"translational": jac[:3], "rotational": jac[3:]}
+    null = np.eye(7) - jac.T @ np.linalg.solve(jac @ jac.T + 1e-6 * np.eye(6), jac)
+    out = {}
+    for part, block in rows.items():
+        out[f"{part}_stiffness"] = h**2 * block.T @ block
+        out[f"{part}_damping"] = 2 * h * block.T @ block
+    out["nullspace_stiffness"] = h**2 * null
+    out["nullspace_damping"] = 2 * h * null
+    return out
+
+
+def _largest(matrix: np.ndarray, mass: np.ndarray) -> float:
+    """The largest eigenvalue of ``mass^-1 matrix`` (both symmetric, ``mass`` positive)."""
+    inverse = np.linalg.inv(np.linalg.cholesky(mass))
+    return float(np.max(np.linalg.eigvalsh(inverse @ matrix @ inverse.T)))
+
+
+def check_stability(model: Any, data: Any, arms: PandaArms) -> None:
+    """Fail if the gains are unstable at the physics rate, at the home posture.
+
+    MuJoCo's semi-implicit Euler step of ``M ddq = -K_q q - D_q dq`` is stable while every
+    eigenvalue of ``M^-1 (h^2 K_q + 2 h D_q)`` stays below 4 (``K_q = J^T K J + N k_n``,
+    likewise ``D_q``; ``N`` the nullspace projector); the check asks for
+    :data:`STABILITY_BOUND`. Call it with the arms placed at home (the mass matrix and Jacobians
+    of that state).
+
+    Raises:
+        ValueError: Naming the key, the physics rate and the stable range of that key with
+            the other gains as set.
+    """
+    check_signs(arms.cfg)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    for side in range(2):
+        dofs = arms.dadr[side]
+        mass = full[np.ix_(dofs, dofs)]
+        parts = _step_matrices(model, data, arms, side)
+        gains = {key: float(getattr(arms.cfg, key)) for key in GAINS}
+        total = sum(gains[key] * parts[key] for key in GAINS)
+        if _largest(total, mass) < STABILITY_BOUND:
+            continue
+        key = max(GAINS, key=lambda k: _largest(gains[k] * parts[k], mass))
+        rest = total - gains[key] * parts[key]
+        low, high = 0.0, gains[key]
+        for _ in range(60):
+            middle = (low + high) / 2
+            low, high = (middle, high) if _largest(rest + middle * parts[key], mass) < \
+                STABILITY_BOUND else (low, middle)
+        raise ValueError(
+            f"robot.arm.{key}={gains[key]:g} is unstable at the physics rate "
+            f"({1 / model.opt.timestep:g} Hz, task.physics_rate_hz): its stable range is "
+            f"[0, {low:.4g}] with the other gains as set"
+        )
