@@ -113,7 +113,7 @@ def test_unknown_names_list_the_valid_ones():
     with pytest.raises(TypeError, match="valid: .*lift_height"):
         sim.load("pinch_grasp", lift_hieght=0.1)
     with pytest.raises(ValueError, match="known robots"):
-        sim.load("pinch_grasp", robot={"name": "panda"})
+        sim.load("pinch_grasp", robot={"name": "ur5"})
 
 
 @pytest.mark.parametrize("bad", [np.nan, 1e6])

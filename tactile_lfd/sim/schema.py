@@ -216,9 +216,9 @@ class ArmConfig:
     translational_stiffness: float = 2000.0
     rotational_stiffness: float = 100.0
     translational_damping: float = 90.0
-    rotational_damping: float = 10.0
+    rotational_damping: float = 20.0
     nullspace_stiffness: float = 10.0
-    nullspace_damping: float = 2.0
+    nullspace_damping: float = 6.3
     max_position_error: float = 0.05
     max_rotation_error: float = 0.5
     joint_limit_margin: float = 0.01

@@ -43,7 +43,32 @@ def build_arms(floating_xml: str, robot: Any) -> Any:
     physics.place_end_effectors(home.ravel())
     mujoco.mj_forward(model, data)
     check_stability(model, data, physics.arms)
+    match_desk_contacts(model, data, physics.arms)
     return physics
+
+
+def match_desk_contacts(model: Any, data: Any, arms: PandaArms) -> None:
+    """Keep the skin's force-indentation law on the desk as on the floating rig.
+
+    MuJoCo's soft contacts are mass-scaled: a ``solref`` time constant ``tau`` gives a
+    stiffness of ``m / (dmax tau)^2`` N/m for the contact's effective mass ``m``
+    (:mod:`tactile_lfd.sim.scene`). The floating rig's desk pairs are tuned for the bare
+    tip's mass; on an arm the tip's effective mass along the desk's normal is the arm's
+    (``1 / (J_z M^-1 J_z^T)`` at home, about ten times more), so each tip's desk pairs get
+    ``tau`` times ``sqrt(m_arm / m_tip)``: the same N/m at the home posture.
+    """
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    inverse = np.linalg.inv(full)
+    jacp = np.zeros((3, model.nv))
+    for body in arms.bodies:
+        mujoco.mj_jacBody(model, data, jacp, None, body)
+        effective = 1.0 / float(jacp[2] @ inverse @ jacp[2])
+        ratio = np.sqrt(effective / float(model.body_mass[body]))
+        table = model.geom("table").id
+        for i in range(model.npair):
+            if model.pair_geom1[i] == table and model.geom_bodyid[model.pair_geom2[i]] == body:
+                model.pair_solref[i][0] *= ratio
 
 
 __all__ = ["PandaArms", "build_arms", "check_signs", "check_stability"]

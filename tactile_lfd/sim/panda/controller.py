@@ -29,6 +29,9 @@ from tactile_lfd.sim.scene import SIDES
 
 ROTATION_LENGTH = 0.1
 """Metres per radian of the Jacobian's rotation rows in the singular-value test."""
+HOMES_KEPT = 8
+"""Home poses whose joint solutions :meth:`PandaArms.place` keeps (each episode of a rig
+with arm errors draws its own)."""
 STABILITY_BOUND = 2.0
 """The largest allowed ``eig(M^-1 (h^2 K_q + 2 h D_q))``; the semi-implicit Euler step of
 a damped spring is stable below 4 (:func:`check_stability`), half of it leaves a margin."""
@@ -134,6 +137,8 @@ class PandaArms:
         """
         key = np.concatenate([positions, quats], axis=-1).tobytes()
         if key not in self._homes:
+            if len(self._homes) >= HOMES_KEPT:  # drawn homes (task.uncertainty) come and go
+                self._homes.clear()
             self._homes[key] = self.solve(model, data, positions, quats)
         q = self._homes[key]
         data.qpos[self.qadr] = q
