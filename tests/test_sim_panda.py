@@ -10,7 +10,6 @@ import pytest
 
 from tactile_lfd.sim import Outcome, make_env
 from tactile_lfd.sim.panda import mjcf, spec
-from tactile_lfd.sim.rotations import quat_to_rotvec
 
 PANDA = ("robot=panda", "tactile.width=32", "tactile.height=32")
 
@@ -76,7 +75,8 @@ def test_flange_and_tip_follow_franka_dh(panda_env):
             measured = _pose_matrix(data.site_xpos[site], data.site_xmat[site])
             np.testing.assert_allclose(measured, base @ _flange_in_base(q), atol=1e-9)
             # the sensor frame (the measured pose): the flange, then the bracket's mount
-            offset, quat = mjcf.tip_mount(side, cfg.robot.arm.tip_mount)
+            offset, quat = mjcf.tip_mount(side, cfg.robot.arm.tip_mount,
+                                           cfg.robot.arm.tip_pitch_deg)
             body = model.body(f"{side}_ee").id
             tip = _pose_matrix(data.xpos[body], data.xmat[body])
             mount = _pose_matrix(offset, _matrix(quat))
@@ -142,16 +142,26 @@ def test_a_2_newton_pinch_deflects_by_force_over_stiffness(panda_env):
     assert np.abs(error[[3, 4, 5, 9, 10, 11]]).max() < 1e-3
 
 
-def test_joint_limit_ends_the_episode_with_its_reason(panda_env):
-    env, home, _ = panda_env
-    for i in range(400):  # the left tip drawn slowly back towards its base
+def _ramp(env, home: np.ndarray, offset: list[float], steps: int = 500) -> None:
+    """Move the left tip's command by ``offset`` over 5 s (then hold), until the episode ends."""
+    for i in range(steps):
         command = home.copy()
-        command[0] -= 0.3 * min(1.0, i / 300)
-        time_step = env.step(command)
-        if time_step.last():
-            break
-    assert env.task.outcome == Outcome.JOINT_LIMIT
-    assert "left joint 4 at its position limit" in env.physics.arms.detail
+        command[:3] += np.asarray(offset) * min(1.0, i / 300)
+        if env.step(command).last():
+            return
+
+
+@pytest.mark.parametrize(("offset", "outcome", "detail"), [
+    ([-0.45, 0.0, 0.0], Outcome.JOINT_LIMIT, "left joint 4 at its position limit"),  # folded
+    ([0.0, 0.0, 0.6], Outcome.SINGULARITY, "left arm singular"),  # upright: axes 1, 3 align
+])
+def test_joint_limit_and_singularity_end_the_episode_with_their_reason(
+    panda_env, offset, outcome, detail
+):
+    env, home, _ = panda_env
+    _ramp(env, home, offset)
+    assert env.task.outcome == outcome
+    assert detail in env.physics.arms.detail
     assert np.all(np.isfinite(env.physics.data.qpos))
 
 
@@ -164,21 +174,6 @@ def test_unreachable_command_fails_with_a_reason_not_divergence(panda_env):
             break
     assert env.task.outcome in (Outcome.JOINT_LIMIT, Outcome.SINGULARITY)
     assert env.physics.max_speed() < 5.0
-
-
-def test_singular_posture_ends_the_episode_with_its_reason(panda_env):
-    env, home, _ = panda_env
-    physics, arms = env.physics, env.physics.arms
-    singular = np.array([1.76, 0.0, -1.52, -0.1, -1.42, 2.94, 2.49])  # arm upright, axes 1, 3
-    physics.data.qpos[arms.qadr[0]] = singular                         # aligned
-    arms.rest[0] = singular
-    physics.forward()
-    pose = physics.ee_poses()[0]
-    command = home.copy()
-    command[:3], command[3:6] = pose[:3], quat_to_rotvec(pose[3:])
-    time_step = env.step(command)
-    assert time_step.last() and env.task.outcome == Outcome.SINGULARITY
-    assert "left arm singular" in arms.detail
 
 
 def test_negative_gain_fails_at_compose(compose_cfg):
@@ -201,3 +196,10 @@ def test_unstable_gain_fails_at_build_with_the_stable_range(compose_cfg):
         time_step = env.step(home)
         assert not time_step.last()
     np.testing.assert_allclose(time_step.observation["proprio"], home, atol=1e-5)
+
+
+def test_home_pose_out_of_reach_fails_at_build(compose_cfg):
+    home = [-1.5, 0.0, 0.045, 0.0, 1.5707963, 0.0, 0.07, 0.0, 0.045, 0.0, -1.5707963, 0.0]
+    cfg = compose_cfg(*PANDA, values={"robot.home_pose": home})
+    with pytest.raises(ValueError, match="robot.home_pose is out of the Panda arms' reach"):
+        make_env(cfg, render_tactile=False)

@@ -188,6 +188,9 @@ class ArmConfig:
         tip_mount: The TacTip's sensor frame's origin in the flange frame, m: the bracket
             holds the tip ``z`` below the flange, its axis along the flange's x
             (:data:`tactile_lfd.sim.panda.mjcf.MOUNT_QUATS`).
+        tip_pitch_deg: The bracket's tilt of the TacTip about its own y axis, degrees: at
+            the home pose the flange leans by as much, which moves joint 6 away from its
+            upper limit that the expert's roll approaches.
         rest_posture: The seed of the home pose's inverse kinematics, rad (each arm in its
             own base frame, where the two home poses are the same); the nullspace term
             pulls towards the home solution.
@@ -210,8 +213,9 @@ class ArmConfig:
     base_distance: float = 0.55
     base_height: float = 0.0
     tip_mount: list[float] = field(default_factory=lambda: [0.03, 0.0, 0.07])
+    tip_pitch_deg: float = -40.0
     rest_posture: list[float] = field(
-        default_factory=lambda: [0.0, 0.3, 0.0, -2.2, 0.0, 2.5, 0.0]
+        default_factory=lambda: [0.0, 0.585, 0.0, -2.044, 0.0, 1.932, 0.0]
     )
     translational_stiffness: float = 2000.0
     rotational_stiffness: float = 100.0

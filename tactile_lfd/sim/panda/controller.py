@@ -148,8 +148,11 @@ class PandaArms:
         self._kinematics(model, data)
 
     def solve(self, model: Any, data: Any, positions: np.ndarray, quats: np.ndarray,
-              iterations: int = 300, tolerance: float = 1e-9) -> np.ndarray:
-        """Joints ``(2, 7)`` that put the sensor frames at the poses (damped least squares)."""
+              iterations: int = 1000, tolerance: float = 1e-9) -> np.ndarray:
+        """Joints ``(2, 7)`` that put the sensor frames at the poses.
+
+        Damped least squares from :attr:`seed`, steps of at most 0.2 rad, within the limits.
+        """
         q = self.seed.copy()
         for _ in range(iterations):
             data.qpos[self.qadr] = q
@@ -158,8 +161,9 @@ class PandaArms:
             if np.max(np.abs(error)) < tolerance:
                 return q
             jac = self.jacobians()
-            gram = jac @ jac.transpose(0, 2, 1) + 1e-6 * np.eye(6)
+            gram = jac @ jac.transpose(0, 2, 1) + 1e-4 * np.eye(6)
             step = np.einsum("sji,sj->si", jac, np.linalg.solve(gram, error[..., None])[..., 0])
+            step *= np.minimum(1.0, 0.2 / np.abs(step).max(axis=1, keepdims=True))
             q = np.clip(q + step, spec.Q_MIN, spec.Q_MAX)
         worst = float(np.max(np.linalg.norm(error[:, :3], axis=1)))
         raise ValueError(

@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
+import mujoco
 import numpy as np
 
 from tactile_lfd.sim.panda import spec
+from tactile_lfd.sim.rotations import quat_multiply
 from tactile_lfd.sim.scene import RIGID_SOLIMP, RIGID_SOLREF, SIDES
 
 BASE_YAW = {"left": 0.0, "right": np.pi}
@@ -79,9 +81,11 @@ def _arm(side: str, worldbody: ET.Element, tip: ET.Element, arm: object) -> None
     for index in range(1, 8):
         parent = _link(side, index, parent)
     flange = np.array([0.0, 0.0, spec.DH[-1][1]])
-    offset, quat = tip_mount(side, arm.tip_mount)
+    offset, quat = tip_mount(side, arm.tip_mount, arm.tip_pitch_deg)
     mount = flange + offset
-    back = mount - np.array([tip_back(tip), 0.0, 0.0])  # the housing's back, on the bracket
+    axis = np.zeros(3)
+    mujoco.mju_rotVecQuat(axis, np.array([0.0, 0.0, 1.0]), quat)
+    back = mount - tip_back(tip) * axis  # the housing's back, on the bracket
     ET.SubElement(parent, "site", name=f"{side}_flange", pos=_floats(flange), size="0.005",
                   group="3")
     ET.SubElement(parent, "geom", name=f"{side}_bracket", type="capsule",
@@ -105,12 +109,16 @@ along the flange's x, so a flange pointing down holds it level; the left sensor'
 the flange's z, the right one's against it (their x axes point down and up at home)."""
 
 
-def tip_mount(side: str, mount: list[float]) -> tuple[np.ndarray, np.ndarray]:
+def tip_mount(side: str, mount: list[float], pitch_deg: float) -> tuple[np.ndarray, np.ndarray]:
     """A side's sensor frame in its flange's: position ``(3,)`` and quaternion ``(4,)``.
 
-    The position is ``robot.arm.tip_mount``, the orientation :data:`MOUNT_QUATS`'.
+    The position is ``robot.arm.tip_mount``; the orientation :data:`MOUNT_QUATS`', turned by
+    ``robot.arm.tip_pitch_deg`` about the flange's y (the left sensor's y is the flange's
+    -y, the right one's its +y): in each arm's base frame the two rigs are then alike.
     """
-    return np.asarray(mount, dtype=float), MOUNT_QUATS[side]
+    pitch = np.deg2rad(pitch_deg if side == "left" else -pitch_deg)
+    turn = np.array([np.cos(pitch / 2), 0.0, np.sin(pitch / 2), 0.0])
+    return np.asarray(mount, dtype=float), quat_multiply(MOUNT_QUATS[side], turn)
 
 
 def tip_back(tip: ET.Element) -> float:
