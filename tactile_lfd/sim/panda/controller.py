@@ -76,6 +76,7 @@ class PandaArms:
         self._conjugate = np.zeros(4)
         self._turn = np.zeros(4)
         self._regulariser = 1e-6 * np.eye(6)
+        self._solved = np.zeros((2, 6))
         self._homes: dict[bytes, np.ndarray] = {}
 
     # --- kinematics ---------------------------------------------------------------------
@@ -122,8 +123,11 @@ class PandaArms:
         wrench = self.stiffness * error - self.damping * twist
         posture = self.cfg.nullspace_stiffness * (self.rest - q) - self.cfg.nullspace_damping * dq
         gram = jac @ jac_t + self._regulariser
-        projected = np.linalg.solve(gram, jac @ posture[..., None])
-        tau = (jac_t @ (wrench[..., None] - projected))[..., 0] + posture
+        moment = (jac @ posture[..., None])[..., 0]
+        for side in range(2):  # (J J^T)^-1 J posture, by Cholesky: 6 x 6, positive definite
+            mujoco.mju_cholFactor(gram[side], 0.0)
+            mujoco.mju_cholSolve(self._solved[side], gram[side], moment[side])
+        tau = (jac_t @ (wrench - self._solved)[..., None])[..., 0] + posture
         data.ctrl[self._ctrl] = (tau + self._bias[self._dq].reshape(2, 7)).ravel()
 
     # --- placement ----------------------------------------------------------------------
@@ -217,10 +221,11 @@ def _span(indices: np.ndarray) -> slice:
 
 
 def _clip(vectors: np.ndarray, length: float) -> None:
-    """Shorten rows of ``vectors`` ``(n, 3)`` longer than ``length``, in place."""
-    norms = np.sqrt((vectors * vectors).sum(axis=1))
-    if norms.max() > length:
-        vectors *= np.minimum(1.0, length / np.maximum(norms, 1e-12))[:, None]
+    """Shorten rows of ``vectors`` ``(2, 3)`` longer than ``length``, in place."""
+    for row in vectors:
+        norm = mujoco.mju_norm3(row)
+        if norm > length:
+            row *= length / norm
 
 
 GAINS = ("translational_stiffness", "rotational_stiffness", "translational_damping",
