@@ -37,3 +37,12 @@ def to_dataclass(node: DictConfig | Mapping[str, Any] | T | None, cls: type[T]) 
     if isinstance(node, DictConfig):
         node = OmegaConf.to_container(node, resolve=True)
     return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), node))
+
+
+def without_unset(section: Mapping[str, Any], keys: tuple[str, ...]) -> dict[str, Any]:
+    """``section`` without those of ``keys`` whose value is ``None``.
+
+    For cache keys: a schema field added later with a ``None`` default (``robot.arm``) leaves
+    the keys of every config that does not set it as they were.
+    """
+    return {k: v for k, v in section.items() if not (k in keys and v is None)}

@@ -26,6 +26,9 @@ SIMULATION_REVISION = 2
 that alters what a simulated episode records (2: the re-grasp trials' knock-off rod, the
 object's rolling friction on the desk), it is part of the keys of collected datasets and
 cached evaluations, so that none recorded before is reused."""
+UNSET_ROBOT_KEYS = ("arm",)
+"""``robot`` keys added with a ``None`` default after caches existed (``arm``: ``robot=panda``);
+cache keys leave them out while unset, so a ``robot=floating`` config keeps its keys."""
 ORACLE_REVISION = 3
 """The revision of the anchored expert's labelling (``ScriptedDemonstrator.anchor``), part of
 the ``dagger`` stage's key (1: the planned phases by the expert's own clock; 2: from the

@@ -203,3 +203,11 @@ def test_home_pose_out_of_reach_fails_at_build(compose_cfg):
     cfg = compose_cfg(*PANDA, values={"robot.home_pose": home})
     with pytest.raises(ValueError, match="robot.home_pose is out of the Panda arms' reach"):
         make_env(cfg, render_tactile=False)
+
+
+def test_cache_keys_of_the_floating_rig_omit_the_unset_arm(compose_cfg):
+    from tactile_lfd.study.stage_keys import simulation
+
+    assert "arm" not in simulation(compose_cfg())["robot"]
+    arm = simulation(compose_cfg(*PANDA))["robot"]["arm"]
+    assert arm["translational_stiffness"] == 2000.0

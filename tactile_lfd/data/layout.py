@@ -23,7 +23,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from tactile_lfd.data.artifacts import config_key
 from tactile_lfd.data.dataset import Dataset
-from tactile_lfd.versions import SIMULATION_REVISION
+from tactile_lfd.structured import without_unset
+from tactile_lfd.versions import SIMULATION_REVISION, UNSET_ROBOT_KEYS
 
 KIND_INDEX = {"demo": 0, "cae_trial": 1}
 PREFIX = {"demo": "demo", "cae_trial": "cae"}
@@ -50,6 +51,7 @@ def fingerprint(cfg: DictConfig, kind: str) -> str:
     """
     resolved = OmegaConf.to_container(cfg, resolve=True)
     payload = {key: resolved.get(key) for key in SETTINGS_KEYS}
+    payload["robot"] = without_unset(payload["robot"], UNSET_ROBOT_KEYS)
     payload["data"] = {k: resolved["data"][k] for k in DATA_KEYS}
     payload["collect"] = {k: resolved["collect"][k] for k in COLLECT_KEYS[kind]}
     if kind == "demo":

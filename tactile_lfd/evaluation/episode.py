@@ -30,7 +30,8 @@ class EpisodeRecord:
         seed: Its seed.
         group: Its object or push direction, if the protocol groups episodes.
         outcome: The task's outcome (``success``, ``dropped``, ``out_of_workspace``,
-            ``timeout``, ``physics_diverged``), ``wall_time_limit`` if it ran past
+            ``timeout``, ``physics_diverged``; ``joint_limit``, ``singularity`` with
+            ``robot=panda``), ``wall_time_limit`` if it ran past
             ``eval.wall_time_limit`` or, if something raised,
             ``"<ExceptionClass>: <message>"``.
         steps: Control steps taken.

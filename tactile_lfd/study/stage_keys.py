@@ -12,7 +12,8 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from tactile_lfd.versions import ORACLE_REVISION, SIMULATION_REVISION
+from tactile_lfd.structured import without_unset
+from tactile_lfd.versions import ORACLE_REVISION, SIMULATION_REVISION, UNSET_ROBOT_KEYS
 
 RUNTIME_ONLY = {
     "train": ("resume", "num_workers", "latent_cache_dir"),
@@ -101,6 +102,7 @@ def simulation(cfg: DictConfig) -> dict[str, Any]:
     (:data:`~tactile_lfd.versions.SIMULATION_REVISION`).
     """
     payload = {name: section(cfg, name) for name in ("task", "tactile", "robot", "preprocess")}
+    payload["robot"] = without_unset(payload["robot"], UNSET_ROBOT_KEYS)
     return {**payload, "simulation_revision": SIMULATION_REVISION}
 
 
