@@ -211,3 +211,17 @@ def test_cache_keys_of_the_floating_rig_omit_the_unset_arm(compose_cfg):
     assert "arm" not in simulation(compose_cfg())["robot"]
     arm = simulation(compose_cfg(*PANDA))["robot"]["arm"]
     assert arm["translational_stiffness"] == 2000.0
+
+
+def test_rig_uncertainty_moves_the_arms_commands_and_measurements(compose_cfg):
+    cfg = compose_cfg(*PANDA, "task/uncertainty=rig")
+    env = make_env(cfg, render_tactile=False)
+    env.reset()
+    home = np.array(cfg.robot.home_pose)
+    assert env.task.rig.moves_arms
+    for _ in range(30):
+        time_step = env.step(home)
+    # each arm reaches its own believed home pose (placed by inverse kinematics there)
+    np.testing.assert_allclose(time_step.observation["proprio"], home, atol=1e-6)
+    world = env.physics.proprio()
+    assert np.abs(world - home)[[0, 1, 2, 6, 7, 8]].max() > 1e-4  # but the world sees errors
