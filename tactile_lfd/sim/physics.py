@@ -27,12 +27,17 @@ def poses_to_vector(poses: np.ndarray) -> np.ndarray:
     return np.concatenate([poses[..., :3], rotvecs], axis=-1).reshape(*poses.shape[:-2], -1)
 
 
-def _consecutive(ids: np.ndarray, what: str) -> slice:
-    """``ids`` as a slice (a view of the arrays, cheaper than fancy indexing)."""
-    first = int(ids[0])
-    if not np.array_equal(ids, np.arange(first, first + len(ids))):
-        raise ValueError(f"the scene's {what} must be consecutive (left, right), got ids {ids}")
-    return slice(first, first + len(ids))
+def _evenly_spaced(ids: np.ndarray, what: str) -> slice:
+    """``ids`` as a slice (a view of the arrays, cheaper than fancy indexing).
+
+    The two tips' ids are consecutive on the floating rig and apart on the arms (each tip
+    ends its arm's chain of bodies); any two distinct ids, in order, make a slice.
+    """
+    first, step = int(ids[0]), int(ids[1]) - int(ids[0])
+    if step == 0 or not np.array_equal(ids, first + step * np.arange(len(ids))):
+        raise ValueError(f"the scene's {what} must be evenly spaced (left, right), got ids {ids}")
+    stop = first + step * len(ids)
+    return slice(first, stop if stop >= 0 else None, step)
 
 
 @dataclass
@@ -86,11 +91,11 @@ class Physics(mujoco.Physics):
 
     @functools.cached_property
     def _ee_index(self) -> slice:
-        return _consecutive(self._ee_bodies, "end-effector bodies")
+        return _evenly_spaced(self._ee_bodies, "end-effector bodies")
 
     @functools.cached_property
     def _mocap_index(self) -> slice:
-        return _consecutive(self._mocap_ids, "mocap targets")
+        return _evenly_spaced(self._mocap_ids, "mocap targets")
 
     @functools.cached_property
     def _substep_views(self) -> tuple[np.ndarray, ...]:
@@ -124,7 +129,7 @@ class Physics(mujoco.Physics):
         n = len(targets.positions)
         positions, quats = np.empty((n, 2, 3)), np.empty((n, 2, 4))
         pushing = bool(targets.pushes.any() or push.any())  # else every write would be 0
-        knocker, rod = targets.knocker, self._knocker_mocap
+        knocker, rod, arms = targets.knocker, self._knocker_mocap, self.arms
         rows = zip(targets.positions, targets.quats, targets.pushes, positions, quats, strict=True)
         opt = model.opt
         flags = opt.disableflags
@@ -140,6 +145,8 @@ class Physics(mujoco.Physics):
                 if knocker is not None:
                     data.mocap_pos[rod] = knocker[index]
                     data.mocap_quat[rod] = targets.knocker_quat
+                if arms is not None:
+                    arms.apply(model, data)
                 mj.mj_step(model, data)
                 position_out[...] = tip_pos
                 quat_out[...] = tip_quat
@@ -171,6 +178,8 @@ class Physics(mujoco.Physics):
         raw.mocap_pos[self._mocap_index] = positions
         raw.mocap_quat[self._mocap_index] = quats
         raw.xfrc_applied[self._object_body, :3] = push
+        if self.arms is not None:
+            self.arms.apply(self.model.ptr, raw)
 
     @functools.cached_property
     def _knocker_mocap(self) -> int:
@@ -194,6 +203,9 @@ class Physics(mujoco.Physics):
         pose = np.asarray(pose, dtype=float).reshape(2, POSE_DIM)
         quats = rotvec_to_quat(pose[:, 3:])
         self.drive(pose[:, :3], quats, np.zeros(3))
+        if self.arms is not None:
+            self.arms.place(self.model.ptr, self._raw, pose[:, :3], quats)
+            return
         for i, side in enumerate(SIDES):
             self.named.data.qpos[f"{side}_ee"] = np.concatenate([pose[i, :3], quats[i]])
             self.named.data.qvel[f"{side}_ee"] = 0.0
@@ -222,6 +234,11 @@ class Physics(mujoco.Physics):
 
     table: RigSample | None = None
     """The episode's moved table (``task.uncertainty``), or ``None``: its top is z = 0."""
+
+    arms: Any = None
+    """The Panda arms' controller (``robot=panda``: a
+    :class:`tactile_lfd.sim.panda.controller.PandaArms`), run at every :meth:`drive`;
+    ``None``: the floating end-effectors on their welds."""
 
     def object_lift(self) -> float:
         """Height of the object's centre above its resting height on the table."""
@@ -273,7 +290,10 @@ class Physics(mujoco.Physics):
         return self._raw.qvel.reshape(-1, 6)[:, :3]
 
     def max_speed(self) -> float:
-        """The largest linear speed of any body, m/s (every joint of the scene is free)."""
+        """The largest linear speed of any body, m/s (of the object and the tips with arms)."""
+        if self.arms is not None:
+            tips = self.arms.max_speed(self.model.ptr, self._raw)
+            return max(tips, float(np.linalg.norm(self.named.data.qvel["object"][:3])))
         velocities = self._linear_velocities
         # the largest norm: sqrt is monotonic, so taken once, of the largest square
         return float(np.sqrt(np.add.reduce(velocities * velocities, axis=1).max()))
