@@ -33,7 +33,7 @@ COLLECT_KEYS = {
     "cae_trial": ("explorer", "cae_trial_time", "cae_objects", "record_privileged"),
 }
 """The ``collect`` settings each kind's episodes depend on."""
-DATA_KEYS = ("seed", "compression")
+DATA_KEYS = ("seed", "compression", "frames")
 """The ``data`` settings both kinds' episodes depend on."""
 HELDOUT_START = 1000
 """Index of the first held-out demonstration (``demo_1000``): apart from training demos."""
@@ -42,9 +42,9 @@ HELDOUT_START = 1000
 def fingerprint(cfg: DictConfig, kind: str) -> str:
     """A short hash of the settings that determine the collected episodes of ``kind``.
 
-    Both kinds depend on ``data.seed``, ``data.compression``, ``task``, ``tactile`` and
-    ``robot``; demonstrations also on ``demonstrator``, CAE trials on ``collect.explorer``
-    (:data:`COLLECT_KEYS`), and all on the simulation's revision
+    Both kinds depend on ``data.seed``, ``data.compression``, ``data.frames``, ``task``,
+    ``tactile`` and ``robot``; demonstrations also on ``demonstrator``, CAE trials on
+    ``collect.explorer`` (:data:`COLLECT_KEYS`), and all on the simulation's revision
     (:data:`~tactile_lfd.versions.SIMULATION_REVISION`). Counts, workers and progress bars do
     not count.
     """

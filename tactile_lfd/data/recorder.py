@@ -12,6 +12,9 @@ substep samples are at ``t_{k-1} + (i + 1) (t_k - t_{k-1}) / S``, ``i = 0..S-1``
 last one coincides with the frame. The first observation (after reset) has no substeps:
 its ``proprio`` is the first measured pose, and no command exists yet. The action issued
 after observation ``k`` is stored in the ``action`` stream at ``t_k``.
+
+Simulated tactile streams may be stored as the taxel states that render them
+(``sensors``, :mod:`tactile_lfd.data.frames`): each step then gives the states too.
 """
 
 from __future__ import annotations
@@ -50,6 +53,9 @@ class EpisodeRecorder(AbortOnExit):
         meta: The episode's metadata (``outcome`` may be set at :meth:`finish`).
         control_dt: Seconds between observations, used when :meth:`add` gets no time.
         compression: HDF5 filter of the episode's datasets.
+        sensors: Tactile streams to store as taxel states, each with its sensor's config
+            (``None``: every frame as pixels); see
+            :class:`~tactile_lfd.data.episode_io.EpisodeWriter`.
     """
 
     def __init__(
@@ -58,10 +64,14 @@ class EpisodeRecorder(AbortOnExit):
         meta: EpisodeMeta,
         control_dt: float = 1.0 / 60.0,
         compression: str = DEFAULT_COMPRESSION,
+        sensors: Mapping[str, Any] | None = None,
     ) -> None:
         self.dataset = dataset
         self.control_dt = control_dt
-        self._writer = EpisodeWriter(dataset.path(meta.name), meta, compression)
+        self.sensors = dict(sensors or {})
+        self._writer = EpisodeWriter(
+            dataset.path(meta.name), meta, compression, sensors=self.sensors
+        )
         self._time: float | None = None
         self._steps = 0
 
@@ -70,6 +80,7 @@ class EpisodeRecorder(AbortOnExit):
         observation: Mapping[str, Any],
         action: np.ndarray | None = None,
         time: float | None = None,
+        states: Mapping[str, np.ndarray] | None = None,
     ) -> None:
         """Append one control step.
 
@@ -79,10 +90,14 @@ class EpisodeRecorder(AbortOnExit):
                 first observation only.
             time: The observation's time in seconds (default: ``control_dt`` times the
                 number of observations added before).
+            states: ``(P + 2,)`` taxel state of each stream of ``sensors``
+                (:func:`~tactile_lfd.data.frames.state_vector`), when the frames were
+                rendered.
 
         Raises:
             ValueError: If ``action`` is given for the first observation or missing for a
-                later one, or a key or sample breaks the format (naming it).
+                later one, a state of ``sensors`` is missing or does not render its frame,
+                or a key or sample breaks the format (naming it).
         """
         t = self._steps * self.control_dt if time is None else float(time)
         first = self._time is None
@@ -94,6 +109,13 @@ class EpisodeRecorder(AbortOnExit):
         missing = [k for k in SUBSTEP_STREAMS if k not in observation]
         if missing and not first:
             raise ValueError(f"step {self._steps}: observation has no {missing}")
+        states = states or {}
+        missing = [k for k in self.sensors if k not in states or k not in observation]
+        if missing:
+            raise ValueError(
+                f"step {self._steps}: streams {missing} are stored as taxel states: the step "
+                "needs both their frames and their states"
+            )
         if first:
             self._writer.append(PROPRIO, t, observation[PROPRIO])
         else:
@@ -104,7 +126,7 @@ class EpisodeRecorder(AbortOnExit):
                 self._writer.append(stream, self._time + (t - self._time) * fractions, samples)
         for key, value in observation.items():
             if key not in SUBSTEP_STREAMS and key != PROPRIO:
-                self._writer.append(key, t, value)
+                self._writer.append(key, t, value, state=states.get(key))
         self._time = t
         self._steps += 1
 

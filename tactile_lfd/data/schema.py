@@ -34,6 +34,18 @@ class Compression(StrEnum):
     none = "none"
 
 
+class FrameStorage(StrEnum):
+    """How collected episodes store tactile frames (:mod:`tactile_lfd.data.frames`).
+
+    ``state``: the simulated sensor's taxel state per frame (332 numbers), rendered again
+    when read and checked bit for bit against each frame's recorded CRC-32; ``raw``: the
+    pixels, compressed by ``data.compression`` (what imported recordings always store).
+    """
+
+    raw = "raw"
+    state = "state"
+
+
 class EpisodeKind(StrEnum):
     """What an episode is for (:data:`tactile_lfd.data.episode.KINDS`)."""
 
@@ -83,6 +95,8 @@ class DataConfig:
             validation (``demo_1000``) and test (``demo_1001``); recorded data sets 0 and
             splits the demos by ``policy.split`` instead.
         compression: HDF5 filter of the episode files (:class:`Compression`).
+        frames: How collected episodes store tactile frames (:class:`FrameStorage`):
+            ``state`` (re-rendered when read; ~300x smaller at 640x480) or ``raw`` pixels.
         lock_timeout: Seconds a job waits for a cache lock held by another job (computing
             the same dataset, processed file, latents or stage artifact) before it fails,
             naming the lock file and its holder (:mod:`tactile_lfd.data.locks`); 6 h,
@@ -101,6 +115,7 @@ class DataConfig:
     num_cae_trials: int = 20
     num_heldout_demos: int = 2
     compression: Compression = Compression.lzf
+    frames: FrameStorage = FrameStorage.raw
     lock_timeout: float | None = 21600.0
     repo: str | None = None
     lerobot: LeRobotKeys = field(default_factory=LeRobotKeys)

@@ -41,6 +41,7 @@ from omegaconf import DictConfig, OmegaConf
 from tactile_lfd.data.dataset import Dataset, remove_if_empty
 from tactile_lfd.data.episode import EpisodeError, EpisodeMeta
 from tactile_lfd.data.episode_io import EpisodeFile
+from tactile_lfd.data.frames import STATE, state_vector
 from tactile_lfd.data.layout import (
     KIND_INDEX,
     PREFIX,
@@ -145,7 +146,14 @@ def _record_try(
         config={k: OmegaConf.to_container(episode_cfg[k], resolve=True) for k in SETTINGS_KEYS},
         extra={"fingerprint": job.fingerprint, "attempt": attempt},
     )
-    with EpisodeRecorder(dataset, meta, control_dt(cfg), cfg.data.compression) as recorder:
+    sensors = {f"tactile_{side}": sensor.cfg for side, sensor in env.task.sensors.items()}
+    with EpisodeRecorder(
+        dataset,
+        meta,
+        control_dt(cfg),
+        cfg.data.compression,
+        sensors=sensors if cfg.data.frames == STATE else None,
+    ) as recorder:
         outcome = record_rollout(cfg, env, demonstrator, recorder, seed)
         if outcome == WALL_TIME_LIMIT:
             log.warning("%s, try %d: ran past collect.wall_time_limit", job.name, attempt)
@@ -166,7 +174,9 @@ def record_rollout(
     Each step's observation (the privileged keys only with ``collect.record_privileged``)
     and the action executed go to the recorder, and, when the demonstrator has a ``label``
     (the command it meant: DART's noise-free command, or a shadowing expert's), that label
-    as the :data:`~tactile_lfd.data.preprocess.LABEL` stream. The recorder is not finished.
+    as the :data:`~tactile_lfd.data.preprocess.LABEL` stream; for the tactile streams the
+    recorder stores as states (its ``sensors``), the sensors' taxel states. The recorder is
+    not finished.
 
     Returns:
         The task's outcome, or ``wall_time_limit`` past ``collect.wall_time_limit``.
@@ -178,7 +188,11 @@ def record_rollout(
         label = getattr(demonstrator, "label", None)
         if action is not None and label is not None:
             observation[LABEL] = label
-        recorder.add(observation, action)
+        states = None
+        if recorder.sensors:
+            taxels = env.task.read_taxels(env.physics)
+            states = {f"tactile_{side}": state_vector(s) for side, s in taxels.items()}
+        recorder.add(observation, action, states=states)
 
     try:
         rollout(env, demonstrator, seed=seed, on_step=record,
