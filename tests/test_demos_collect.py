@@ -159,3 +159,28 @@ def test_no_cae_trials_asked_for_leaves_no_cae_trials_folder(compose_cfg, tmp_pa
     out = collect(compose_cfg(*SMALL, "data.num_demos=1", "data.num_cae_trials=0"), tmp_path)
     assert out["cae_trials"] == 0 and not (tmp_path / "cae_trials").exists()
     assert _names(tmp_path / "demos") == ["demo_0000"]
+
+
+def test_frames_stored_as_states_preprocess_as_the_pixels_do(compose_cfg, tmp_path):
+    """``data.frames=state``: the simulated frames re-render bit for bit, in their own folder."""
+    one = (*SMALL, "data.num_demos=1", "data.num_cae_trials=1")
+    processed = {}
+    for frames in ("raw", "state"):
+        cfg = compose_cfg(*one, f"data.frames={frames}", f"data.root={tmp_path}")
+        collect(cfg)
+        demos, trials = dataset_dirs(cfg)
+        with EpisodeFile(demos / "demo_0000.h5") as f:
+            assert f.storage("tactile_left") == f.storage("tactile_right") == frames
+        processed[frames] = [
+            load_processed(preprocess_dataset(folder, cfg.preprocess, tmp_path / "cache")[0])
+            for folder in (demos, trials)
+        ]
+        processed[frames + "_dirs"] = (demos, trials)
+    assert processed["raw_dirs"][0] != processed["state_dirs"][0]  # data.frames is in the key
+    for raw, state in zip(processed["raw"], processed["state"], strict=True):
+        for a, b in zip(raw, state, strict=True):
+            for key in ("time", "tactile", "ssim", "proprio", "action"):
+                np.testing.assert_array_equal(getattr(a, key), getattr(b, key))
+    size = {k: sum(p.stat().st_size for p in processed[k + "_dirs"][0].glob("*.h5"))
+            for k in ("raw", "state")}
+    assert size["state"] < size["raw"] / 5, size

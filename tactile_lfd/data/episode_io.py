@@ -43,6 +43,7 @@ COMPRESSION: dict[str, dict[str, Any]] = {
 }
 DEFAULT_COMPRESSION = "lzf"
 VECTOR_CHUNK_ROWS = 1024
+STATE_CHUNK_ROWS = 64  # taxel states (2.7 kB a row) decoded for a 64-frame read
 BLOCK_BYTES = 32 * 2**20  # buffered samples (all streams) written to the file at once
 
 
@@ -237,11 +238,11 @@ class EpisodeWriter(AbortOnExit):
             )
         for key, array in arrays.items():
             frames = key == "frames"  # one compressed chunk per frame, no byte shuffle
+            rows = {"frames": 1, "state": STATE_CHUNK_ROWS}.get(key, VECTOR_CHUNK_ROWS)
             tail = array.shape[1:]
             group.create_dataset(
                 key, shape=(0, *tail), maxshape=(None, *tail), dtype=array.dtype,
-                chunks=(1 if frames else VECTOR_CHUNK_ROWS, *tail), shuffle=not frames,
-                **self._filters,
+                chunks=(rows, *tail), shuffle=not frames, **self._filters,
             )  # fmt: skip
 
 

@@ -3,6 +3,8 @@
 Frames show ~330 bright pins on a dark disc, pushed outwards by a contact that grows and
 fades; poses move smoothly, the commands lead them slightly, with sparse spikes for the
 median filter to remove. Rates follow the task: 60 Hz frames, 960 Hz poses and commands.
+:func:`write_state_episode` writes one whose frames are stored as taxel states
+(``data.frames=state``): a contact pressing and sliding, rendered by the real sensor model.
 """
 
 from __future__ import annotations
@@ -13,7 +15,11 @@ import cv2
 import h5py
 import numpy as np
 
-from tactile_lfd.data.episode import Episode, EpisodeMeta, Stream
+from tactile_lfd.data.episode import TACTILE, Episode, EpisodeMeta, Stream
+from tactile_lfd.data.episode_io import EpisodeWriter
+from tactile_lfd.data.frames import state_renderer, sensor_json
+from tactile_lfd.tactile.mjcf import pin_layout
+from tactile_lfd.tactile.schema import TactipConfig
 
 FPS = 60.0
 STREAM_RATE = 960.0
@@ -97,10 +103,63 @@ def synthetic_episode(
     return Episode(meta, streams)
 
 
-def damage_frame(path: Path, stream: str, index: int) -> None:
-    """Overwrite stored bytes of one frame of an episode file (to test integrity checks)."""
+def taxel_states(cfg: TactipConfig, count: int, seed: int = 0) -> np.ndarray:
+    """``(count, P + 2)`` taxel states: a contact that presses, slides and lets go.
+
+    Depth (m) is a bump around a point that moves across the skin, growing and fading
+    over the episode; shear (N) follows the motion (:func:`~tactile_lfd.data.frames.state_vector`).
+    """
+    layout = pin_layout(cfg)
+    flat = layout.image_coords  # (P, 2)
+    rng = np.random.default_rng(seed)
+    start, end = rng.uniform(-0.5, 0.5, (2, 2))
+    phase = np.linspace(0.0, 1.0, count)
+    press = cfg.skin_thickness * np.sin(np.pi * phase) ** 2  # (count,)
+    centre = start + phase[:, None] * (end - start)  # (count, 2)
+    sq = ((flat[None] - centre[:, None]) ** 2).sum(axis=-1)  # (count, P)
+    depth = np.clip(press[:, None] * (1.0 - sq / 0.15), 0.0, None)
+    shear = 2.0 * np.sin(np.pi * phase)[:, None] * (end - start)
+    return np.concatenate([depth, shear], axis=1)
+
+
+def write_state_episode(
+    path: str | Path,
+    name: str = "demo_0000",
+    seconds: float = 0.2,
+    frame_shape: tuple[int, int] = (48, 64),
+    seed: int = 0,
+    compression: str = "lzf",
+) -> Path:
+    """Write a synthetic episode whose tactile frames are stored as taxel states.
+
+    The poses and commands are :func:`synthetic_episode`'s; the frames are the real
+    sensor model's renderings of :func:`taxel_states` (``tactile`` defaults at
+    ``frame_shape``), both sensors with the same sensor config.
+
+    Returns:
+        The episode file.
+    """
+    episode = synthetic_episode(name, seconds, (8, 8), seed)
+    cfg = TactipConfig(height=frame_shape[0], width=frame_shape[1])
+    renderer = state_renderer(sensor_json(cfg))
+    sensors = dict.fromkeys(TACTILE, cfg)
+    with EpisodeWriter(path, episode.meta, compression, sensors=sensors) as writer:
+        for stream, data in episode.streams.items():
+            if stream not in TACTILE:
+                writer.append(stream, data.time, data.value)
+        for i, stream in enumerate(TACTILE):
+            states = taxel_states(cfg, len(episode.streams[stream].time), seed + i)
+            writer.append(stream, episode.streams[stream].time, renderer.render(states), states)
+        return writer.commit()
+
+
+def damage_frame(path: Path, stream: str, index: int, dataset: str = "frames") -> None:
+    """Overwrite stored bytes of one chunk of a stream's ``dataset`` (integrity checks).
+
+    ``frames`` holds one frame a chunk; ``state`` (frames stored as taxel states) 1,024.
+    """
     with h5py.File(path) as f:
-        chunk = f[f"streams/{stream}/frames"].id.get_chunk_info(index)
+        chunk = f[f"streams/{stream}/{dataset}"].id.get_chunk_info(index)
     with open(path, "r+b") as f:
         f.seek(chunk.byte_offset + chunk.size // 2)
         f.write(bytes(min(64, chunk.size // 2)))
