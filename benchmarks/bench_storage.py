@@ -58,9 +58,16 @@ TINY = {"size": [64, 64], "repeats": 1, "short": True}
 
 def record(size: tuple[int, int], root: Path, short: bool) -> list[Path]:
     """One demo and one CAE trial recorded with ``data.frames=state``; their files."""
-    overrides = [f"tactile.width={size[0]}", f"tactile.height={size[1]}", "data.frames=state",
-                 "data.num_demos=1", "data.num_heldout_demos=0", "data.num_cae_trials=1",
-                 "collect.workers=1", "collect.progress=false"]
+    overrides = [
+        f"tactile.width={size[0]}",
+        f"tactile.height={size[1]}",
+        "data.frames=state",
+        "data.num_demos=1",
+        "data.num_heldout_demos=0",
+        "data.num_cae_trials=1",
+        "collect.workers=1",
+        "collect.progress=false",
+    ]
     if short:
         overrides += ["task.hold_duration=0.2", "collect.cae_trial_time=0.5"]
     collect(compose(overrides), root)
@@ -109,8 +116,11 @@ def preprocess(path: Path) -> None:
 def tactile_bytes(path: Path) -> int:
     """Bytes the tactile streams' datasets take in the file."""
     with h5py.File(path) as f:
-        return sum(f[f"streams/{n}/{key}"].id.get_storage_size()
-                   for n in TACTILE for key in f[f"streams/{n}"])
+        return sum(
+            f[f"streams/{n}/{key}"].id.get_storage_size()
+            for n in TACTILE
+            for key in f[f"streams/{n}"]
+        )
 
 
 def timed(fn: Callable[[], object]) -> float:
@@ -136,7 +146,8 @@ def h264(folder: Path, episode: dict[str, Any]) -> dict[str, float]:
         decoded: list[np.ndarray] = []
         read_s += timed(lambda p=path, out=decoded: out.extend(read_video(p)))
         exact &= len(decoded) == len(frames) and all(
-            np.array_equal(a, b) for a, b in zip(decoded, frames, strict=True))
+            np.array_equal(a, b) for a, b in zip(decoded, frames, strict=True)
+        )
         sizes += path.stat().st_size
     return {"tactile_bytes": sizes, "write_s": write_s, "read_s": read_s, "exact": exact}
 
@@ -146,8 +157,10 @@ def run(size: tuple[int, int], repeats: int, short: bool) -> dict[str, Any]:
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     cv2.setNumThreads(1)
     modes = [*MODES, "h264-lossless"]
-    out: dict[str, dict[str, Any]] = {m: {"tactile_bytes": 0, "file_bytes": 0, "write_s": [],
-                                          "read_s": [], "preprocess_s": []} for m in modes}
+    out: dict[str, dict[str, Any]] = {
+        m: {"tactile_bytes": 0, "file_bytes": 0, "write_s": [], "read_s": [], "preprocess_s": []}
+        for m in modes
+    }
     frames = steps = 0
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -158,7 +171,9 @@ def run(size: tuple[int, int], repeats: int, short: bool) -> dict[str, Any]:
             for _ in range(repeats):  # interleaved rounds: every mode once per round
                 for mode in MODES:
                     path = tmp / f"{mode}.h5"
-                    out[mode]["write_s"].append(timed(lambda p=path, m=mode: write(p, episode, m)))
+                    out[mode]["write_s"].append(
+                        timed(lambda p=path, m=mode, e=episode: write(p, e, m))
+                    )
                     out[mode]["read_s"].append(timed(lambda p=path: read_slices(p)))
                     out[mode]["preprocess_s"].append(timed(lambda p=path: preprocess(p)))
                 video = h264(tmp, episode)
@@ -169,8 +184,9 @@ def run(size: tuple[int, int], repeats: int, short: bool) -> dict[str, Any]:
                 out[mode]["tactile_bytes"] += tactile_bytes(path)
                 out[mode]["file_bytes"] += path.stat().st_size
             out["h264-lossless"]["tactile_bytes"] += video["tactile_bytes"]
-            out["h264-lossless"]["exact"] = out["h264-lossless"].get("exact", True) and video[
-                "exact"]
+            out["h264-lossless"]["exact"] = (
+                out["h264-lossless"].get("exact", True) and video["exact"]
+            )
             del episode
     # streams besides the tactile ones, per control step (the same bytes in every mode)
     other_per_step = (out[BASELINE]["file_bytes"] - out[BASELINE]["tactile_bytes"]) / steps
@@ -184,22 +200,27 @@ def run(size: tuple[int, int], repeats: int, short: bool) -> dict[str, Any]:
             # the median over rounds of each episode's seconds, summed over episodes
             "write_fps": frames / _median_total(m["write_s"], repeats),
             "read_fps": frames / _median_total(m["read_s"], repeats),
-            "preprocess_256_fps": (frames / _median_total(m["preprocess_s"], repeats)
-                                   if m["preprocess_s"] else None),
+            "preprocess_256_fps": (
+                frames / _median_total(m["preprocess_s"], repeats) if m["preprocess_s"] else None
+            ),
             **({"bit_exact": m["exact"]} if "exact" in m else {}),
         }
     base = results[BASELINE]
     for r in results.values():
         r["smaller_than_lzf"] = base["tactile_bytes_per_frame"] / r["tactile_bytes_per_frame"]
         r["paper_smaller_than_lzf"] = base["paper_scale_gb"] / r["paper_scale_gb"]
-    return {"modes": results, "frames": frames, "steps": steps,
-            "other_bytes_per_step": other_per_step, "raw_bytes_per_frame": size[0] * size[1] * 3}
+    return {
+        "modes": results,
+        "frames": frames,
+        "steps": steps,
+        "other_bytes_per_step": other_per_step,
+        "raw_bytes_per_frame": size[0] * size[1] * 3,
+    }
 
 
 def _median_total(seconds: list[float], repeats: int) -> float:
     """Per episode (``repeats`` consecutive rounds each) the median, summed."""
-    return sum(statistics.median(seconds[i : i + repeats])
-               for i in range(0, len(seconds), repeats))
+    return sum(statistics.median(seconds[i : i + repeats]) for i in range(0, len(seconds), repeats))
 
 
 LABELS = {
@@ -247,9 +268,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--short", action="store_true", help="short episodes (tiny runs)")
     args = parse(parser, TINY)
-    record = {"size": args.size, "repeats": args.repeats,
-              "results": run(tuple(args.size), args.repeats, args.short),
-              "machine": {"h5py": h5py.__version__, "hdf5": h5py.version.hdf5_version}}
+    record = {
+        "size": args.size,
+        "repeats": args.repeats,
+        "results": run(tuple(args.size), args.repeats, args.short),
+        "machine": {"h5py": h5py.__version__, "hdf5": h5py.version.hdf5_version},
+    }
     save("storage", record, markdown(record), args.tiny)
 
 

@@ -56,8 +56,9 @@ def test_frames_read_back_bit_for_bit_in_slices_and_by_index(tmp_path):
         assert f.storage("tactile_left") == "state" and f.storage("proprio") == "raw"
         np.testing.assert_array_equal(f.read("tactile_left"), expected)
         np.testing.assert_array_equal(f.read("tactile_left", slice(4, 9)), expected[4:9])
-        np.testing.assert_array_equal(f.read("tactile_left", np.array([0, 7, 17])),
-                                      expected[[0, 7, 17]])
+        np.testing.assert_array_equal(
+            f.read("tactile_left", np.array([0, 7, 17])), expected[[0, 7, 17]]
+        )
     assert not np.array_equal(expected[0], expected[9])  # the contact moves the pins
     with h5py.File(path) as f:
         group = f["streams/tactile_left"]
@@ -85,23 +86,31 @@ def test_both_exports_equal_those_of_the_pixels(compose_cfg, tmp_path):
         Dataset(root / "cae_trials", create=True)
     demos = Dataset(roots["state"] / "demos", create=True)
     for i in range(2):
-        demos.register(write_state_episode(demos.path(f"demo_{i:04d}"), f"demo_{i:04d}",
-                                           0.2, SHAPE, i))
+        demos.register(
+            write_state_episode(demos.path(f"demo_{i:04d}"), f"demo_{i:04d}", 0.2, SHAPE, i)
+        )
         _as_raw(demos.path(f"demo_{i:04d}"), Dataset(roots["raw"] / "demos", create=True))
     for name, root in roots.items():
         for fmt, dst in (("robomimic", f"{name}.hdf5"), ("lerobot", f"{name}-lerobot")):
-            cfg = compose_cfg("data=recorded", "stage=export", values={
-                "data.root": str(root), "export.dst": str(tmp_path / dst),
-                "export.format": fmt, "export.lossless": True})
+            cfg = compose_cfg(
+                "data=recorded",
+                "stage=export",
+                values={
+                    "data.root": str(root),
+                    "export.dst": str(tmp_path / dst),
+                    "export.format": fmt,
+                    "export.lossless": True,
+                },
+            )
             run_stages(cfg, tmp_path / f"run-{name}-{fmt}")
     with h5py.File(tmp_path / "state.hdf5") as a, h5py.File(tmp_path / "raw.hdf5") as b:
         for demo in ("demo_0", "demo_1"):
             for key in ("obs/tactile_left", "obs/tactile_right", "actions", "obs/proprio"):
-                np.testing.assert_array_equal(a[f"data/{demo}/{key}"][()],
-                                              b[f"data/{demo}/{key}"][()])
+                np.testing.assert_array_equal(
+                    a[f"data/{demo}/{key}"][()], b[f"data/{demo}/{key}"][()]
+                )
     for side in TACTILE:
-        videos = [sorted((tmp_path / f"{n}-lerobot").rglob(f"*{side}*/**/*.mp4"))
-                  for n in roots]
+        videos = [sorted((tmp_path / f"{n}-lerobot").rglob(f"*{side}*/**/*.mp4")) for n in roots]
         assert len(videos[0]) == len(videos[1]) == 1
         a, b = (np.stack(list(read_video(v[0]))) for v in videos)
         np.testing.assert_array_equal(a, b)
@@ -112,9 +121,14 @@ def test_a_state_stream_is_at_least_5x_smaller_than_lzf_pixels_at_640x480(tmp_pa
     path = write_state_episode(tmp_path / "state.h5", seconds=0.1, frame_shape=(480, 640))
     raw = write_episode(tmp_path / "raw.h5", read_episode(path), "lzf")
     with h5py.File(path) as s, h5py.File(raw) as r:
-        size = {key: sum(f[f"streams/{n}/{d}"].id.get_storage_size()
-                         for n in TACTILE for d in f[f"streams/{n}"])
-                for key, f in (("state", s), ("raw", r))}
+        size = {
+            key: sum(
+                f[f"streams/{n}/{d}"].id.get_storage_size()
+                for n in TACTILE
+                for d in f[f"streams/{n}"]
+            )
+            for key, f in (("state", s), ("raw", r))
+        }
     assert size["raw"] > 50 * size["state"], size  # >= 5x is the target
 
 
@@ -126,8 +140,11 @@ def test_the_writer_refuses_a_state_that_does_not_render_the_frame(tmp_path):
     path = tmp_path / "demo_0000.h5"
     with EpisodeWriter(path, EpisodeMeta("demo_0000"), sensors={"tactile_left": cfg}) as w:
         w.append("tactile_left", np.arange(3) / 60, frames[:3], states[:3])
-        with pytest.raises(ValueError, match=r"'tactile_left': sample 4: the taxel state does "
-                                             r"not render the frame given.*data.frames=raw"):
+        with pytest.raises(
+            ValueError,
+            match=r"'tactile_left': sample 4: the taxel state does "
+            r"not render the frame given.*data.frames=raw",
+        ):
             w.append("tactile_left", np.arange(3, 6) / 60, frames[3:], states[3:])
         with pytest.raises(ValueError, match="taxel states are given with the frames of"):
             w.append("tactile_right", 0.0, frames[0], states[0])
@@ -145,8 +162,11 @@ def test_another_renderer_is_an_error_naming_the_file_and_the_frame(tmp_path):
         group.attrs["sensor"] = json.dumps({**json.loads(group.attrs["sensor"]), "seed": 1})
     with EpisodeFile(path) as f:
         f.read("tactile_left")  # untouched
-        with pytest.raises(EpisodeError, match=r"'tactile_right': frame 2 rendered from its "
-                                               r"stored taxel state differs") as error:
+        with pytest.raises(
+            EpisodeError,
+            match=r"'tactile_right': frame 2 rendered from its "
+            r"stored taxel state differs",
+        ) as error:
             f.read("tactile_right", slice(2, 5))
     assert str(path) in str(error.value) and "renderer or config changed" in str(error.value)
 
@@ -159,12 +179,19 @@ def test_the_recorder_needs_the_states_of_its_sensors(tmp_path):
     sensors = dict.fromkeys(TACTILE, cfg)
     observation = {"proprio": np.zeros(12), **dict.fromkeys(TACTILE, frames[0])}
     with EpisodeRecorder(dataset, EpisodeMeta("demo_0000"), sensors=sensors) as rec:
-        with pytest.raises(ValueError, match=r"streams \['tactile_left', 'tactile_right'\] "
-                                             "are stored as taxel states"):
+        with pytest.raises(
+            ValueError,
+            match=r"streams \['tactile_left', 'tactile_right'\] "
+            "are stored as taxel states",
+        ):
             rec.add(observation)
         rec.add(observation, states=dict.fromkeys(TACTILE, states[0]))
-        step = {**observation, **dict.fromkeys(TACTILE, frames[1]),
-                "proprio_stream": np.zeros((4, 12)), "command_stream": np.zeros((4, 12))}
+        step = {
+            **observation,
+            **dict.fromkeys(TACTILE, frames[1]),
+            "proprio_stream": np.zeros((4, 12)),
+            "command_stream": np.zeros((4, 12)),
+        }
         rec.add(step, np.zeros(12), states=dict.fromkeys(TACTILE, states[1]))
         path = rec.finish()
     with EpisodeFile(path) as f:

@@ -181,6 +181,8 @@ def test_frames_stored_as_states_preprocess_as_the_pixels_do(compose_cfg, tmp_pa
         for a, b in zip(raw, state, strict=True):
             for key in ("time", "tactile", "ssim", "proprio", "action"):
                 np.testing.assert_array_equal(getattr(a, key), getattr(b, key))
-    size = {k: sum(p.stat().st_size for p in processed[k + "_dirs"][0].glob("*.h5"))
-            for k in ("raw", "state")}
+    size = {
+        k: sum(p.stat().st_size for p in processed[k + "_dirs"][0].glob("*.h5"))
+        for k in ("raw", "state")
+    }
     assert size["state"] < size["raw"] / 5, size

@@ -17,7 +17,7 @@ import numpy as np
 
 from tactile_lfd.data.episode import TACTILE, Episode, EpisodeMeta, Stream
 from tactile_lfd.data.episode_io import EpisodeWriter
-from tactile_lfd.data.frames import state_renderer, sensor_json
+from tactile_lfd.data.frames import sensor_json, state_renderer
 from tactile_lfd.tactile.mjcf import pin_layout
 from tactile_lfd.tactile.schema import TactipConfig
 
