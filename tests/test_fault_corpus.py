@@ -44,7 +44,7 @@ from tactile_lfd.models.policy import Policy
 from tactile_lfd.models.training import resume_checkpoint
 from tactile_lfd.report.jobs import find_jobs
 from tactile_lfd.testing.recordings import same_rate, write_bag, write_video_csv
-from tactile_lfd.testing.synthetic import damage_frame, synthetic_episode
+from tactile_lfd.testing.synthetic import damage_frame, synthetic_episode, write_state_episode
 from tactile_lfd.testing.toy_data import toy_episodes
 
 SMALL = ("encoder=cae_small", "preprocess.image_size=32")
@@ -76,6 +76,20 @@ def episodes_workspace(root: Path, tools: Tools) -> Workspace:
     dataset = Dataset(root / "src", create=True)
     for i in range(2):
         dataset.add(synthetic_episode(f"demo_{i:04d}", seconds=0.2, frame_shape=(48, 64), seed=i))
+    target = dataset.path("demo_0001")
+
+    def read() -> Any:
+        return preprocess_dataset(dataset.root, PREPROCESS, root / "cache")
+
+    return Workspace(root, target, read, {"dataset": dataset})
+
+
+def state_episodes_workspace(root: Path, tools: Tools) -> Workspace:
+    """As :func:`episodes_workspace`, the frames stored as taxel states (``data.frames=state``)."""
+    dataset = Dataset(root / "src", create=True)
+    for i in range(2):
+        dataset.register(write_state_episode(dataset.path(f"demo_{i:04d}"), f"demo_{i:04d}",
+                                             seed=i))
     target = dataset.path("demo_0001")
 
     def read() -> Any:
@@ -269,10 +283,21 @@ def h5_set(name: str, index: Any, value: float) -> Callable[[Path], None]:
     return h5_edit(edit)
 
 
-def h5_attr(name: str, value: Any) -> Callable[[Path], None]:
+def h5_attr(name: str, value: Any, at: str = "/") -> Callable[[Path], None]:
+    """Damage: attribute ``name`` of the group ``at`` set to ``value`` (``None``: deleted)."""
     def edit(f: h5py.File) -> None:
-        f.attrs[name] = value
+        if value is None:
+            del f[at].attrs[name]
+        else:
+            f[at].attrs[name] = value
     return h5_edit(edit)
+
+
+def another_sensor(path: Path) -> None:
+    """Damage: the left TacTip's sensor config with another noise seed (another renderer)."""
+    with h5py.File(path, "r+") as f:
+        group = f["streams/tactile_left"]
+        group.attrs["sensor"] = json.dumps({**json.loads(group.attrs["sensor"]), "seed": 3})
 
 
 def h5_delete(name: str) -> Callable[[Path], None]:
@@ -418,6 +443,7 @@ def overrides_yaml(root: Path, tools: Tools) -> Workspace:
 
 
 PROPRIO = "streams/proprio/value"
+LEFT = "streams/tactile_left"
 CORPUS: dict[str, Case] = {
     # episode files (preprocessing, strict, and the episode reader)
     "episode: zero bytes": Case(episodes_workspace, zero_bytes, "error", "cannot be opened"),
@@ -453,6 +479,34 @@ CORPUS: dict[str, Case] = {
     "episode: damaged frame bytes": Case(
         episodes_workspace, lambda p: damage_frame(p, "tactile_left", 3), "error",
         "unreadable data"),
+    # episode files whose frames are stored as taxel states (re-rendered when read)
+    "state episode: damaged state bytes": Case(
+        state_episodes_workspace, lambda p: damage_frame(p, "tactile_left", 0, "state"),
+        "error", "'tactile_left': unreadable data"),
+    "state episode: no frame digests": Case(
+        state_episodes_workspace, h5_delete(f"{LEFT}/digest"), "error",
+        "'tactile_left': no 'digest' dataset"),
+    "state episode: a wrong frame digest": Case(
+        state_episodes_workspace, h5_set(f"{LEFT}/digest", 4, 0), "error",
+        "'tactile_left': frame 4 rendered from its stored taxel state differs"),
+    "state episode: no sensor config": Case(
+        state_episodes_workspace, h5_attr("sensor", None, at=LEFT), "error",
+        "without the 'sensor' attribute"),
+    "state episode: sensor config not JSON": Case(
+        state_episodes_workspace, h5_attr("sensor", "{width: 64", at=LEFT), "error",
+        "sensor config cannot be read"),
+    "state episode: another sensor config": Case(
+        state_episodes_workspace, another_sensor, "error",
+        "frame 0 rendered from its stored taxel state differs.*renderer or config changed"),
+    "state episode: NaN state": Case(
+        state_episodes_workspace, h5_set(f"{LEFT}/state", (3, 7), np.nan), "error",
+        r"non-finite value nan at index \(3, 7\)"),
+    "state episode: fewer states than times": Case(
+        state_episodes_workspace, h5_replace(f"{LEFT}/state", lambda v: v[:-2]), "error",
+        r"'state' has shape \(10, 332\), expected \(12, 332\)"),
+    "state episode: unknown storage": Case(
+        state_episodes_workspace, h5_attr("storage", "video", at=LEFT), "error",
+        "unknown storage 'video'"),
     # the dataset's manifest
     "manifest: garbage": Case(manifest_workspace, garbage, "error", "not a valid manifest"),
     "manifest: another format": Case(manifest_workspace, json_edit(lambda m: {**m, "format": 1}),

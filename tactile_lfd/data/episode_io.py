@@ -374,7 +374,7 @@ class EpisodeFile:
             stored = stream.attrs.get("storage", "raw")
             keys = STATE_KEYS if stored == STATE else (value_key(name),)
             if stored not in ("raw", STATE) or (stored == STATE and not is_image_stream(name)):
-                raise ValueError(f"stream {name!r}: unknown storage {stored!r}")
+                raise ValueError(f"stream {name!r}: unknown storage {stored!r} (not raw or state)")
             for key in ("time", *keys):
                 if key not in stream:
                     raise ValueError(f"stream {name!r}: no {key!r} dataset")
