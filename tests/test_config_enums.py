@@ -13,6 +13,7 @@ from tactile_lfd.study.pipeline import STAGES
 @pytest.mark.parametrize("override, valid", [
     ("data.source=simulated", "sim, recorded, lerobot"),
     ("data.compression=zip", "lzf, gzip, none"),
+    ("data.frames=pixels", "raw, state"),
     ("policy.target=absolut", "absolute, delta"),
     ("encoder.kinds=[cae_trials]", "demo, cae_trial"),
     ("demonstrator.params.profile=minjerk", "linear, min_jerk"),
