@@ -13,7 +13,7 @@ The paper-scale figures extrapolate the measured bytes per frame (tactile datase
 control step (every other stream) to 5 demonstrations + 20 CAE trials of 1,500 frames, two
 sensors. Writes ``benchmarks/results/storage.json`` and prints a Markdown table.
 
-    python benchmarks/bench_storage.py [--size 640 480] [--repeats 3] [--tiny]
+    python benchmarks/bench_storage.py [--size 640 480] [--repeats 2] [--tiny]
 """
 
 from __future__ import annotations
@@ -265,7 +265,7 @@ def main() -> None:
     """Run the benchmark and write its results."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", type=int, nargs=2, default=[640, 480], metavar=("W", "H"))
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--short", action="store_true", help="short episodes (tiny runs)")
     args = parse(parser, TINY)
     record = {

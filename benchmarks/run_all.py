@@ -23,6 +23,7 @@ TITLES = {
     "sim": "Simulated task (issue 2)",
     "data": "Preprocessing and episode files (issue 3)",
     "collect": "Collecting the default dataset (issue 3)",
+    "storage": "Storing tactile frames: pixels or taxel states (issue 18)",
     "models": "CAE and BC training (issue 4)",
     "eval": "Closed-loop evaluation (issue 5)",
     "pipeline": "The whole run, `python run.py` (issue 5)",

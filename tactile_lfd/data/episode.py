@@ -13,6 +13,11 @@ in a dataset folder with a ``manifest.json`` (see :mod:`tactile_lfd.data.dataset
     /streams/tactile_left/time    (F,) float64 s  camera frames, 60 Hz
     /streams/tactile_left/frames  (F, H, W, 3) uint8 RGB, one chunk per frame, compressed
     /streams/tactile_right/{time,frames}
+                             or, simulated and ``data.frames=state``, instead of frames:
+    /streams/tactile_left/state   (F, P+2) float64 taxel depth (P,) m, shear (2,) N
+    /streams/tactile_left/digest  (F,) uint32      CRC-32 of each recorded frame
+                                    attrs: storage="state", sensor (JSON), frame_shape
+                                    (rendered again when read: tactile_lfd.data.frames)
     /streams/<other>/{time,value}   optional: action (the policy's 60 Hz output),
                                     object_pose (7,), taxel_depth_left/right (330,), ...
 

@@ -32,7 +32,7 @@ from tactile_lfd.data.episode import (
     is_image_stream,
 )
 from tactile_lfd.data.finite import NonFiniteError, first_non_finite, require_finite
-from tactile_lfd.data.frames import STATE, frame_digests, sensor_json, state_renderer
+from tactile_lfd.data.frames import RAW, STATE, frame_digests, sensor_json, state_renderer
 
 # HDF5 filters by name; on camera frames lzf writes ~3x faster than gzip, which is only
 # ~1.2-1.7x smaller (benchmarks/bench_data.py)
@@ -300,7 +300,7 @@ class EpisodeFile:
 
     def storage(self, name: str) -> str:
         """How stream ``name``'s samples are stored: ``state`` (re-rendered) or ``raw``."""
-        return STATE if name in self._sensors else "raw"
+        return STATE if name in self._sensors else RAW
 
     def read(self, name: str, index: slice | np.ndarray = slice(None)) -> np.ndarray:
         """Read stream ``name``'s values (all, a slice or sorted indices).
@@ -371,9 +371,9 @@ class EpisodeFile:
         self._sensors: dict[str, str] = {}
         for name in group:
             stream = group[name]
-            stored = stream.attrs.get("storage", "raw")
+            stored = stream.attrs.get("storage", RAW)
             keys = STATE_KEYS if stored == STATE else (value_key(name),)
-            if stored not in ("raw", STATE) or (stored == STATE and not is_image_stream(name)):
+            if stored not in (RAW, STATE) or (stored == STATE and not is_image_stream(name)):
                 raise ValueError(f"stream {name!r}: unknown storage {stored!r} (not raw or state)")
             for key in ("time", *keys):
                 if key not in stream:

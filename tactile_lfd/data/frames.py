@@ -5,7 +5,8 @@ A simulated TacTip's frame is a deterministic function of its taxel state
 elastomer and the camera hold no state between frames) and of the sensor's config (which
 seeds its noise and pin brightness). So a simulated episode may store, per frame, the
 ``P + 2`` float64 numbers of that state instead of the ``H x W x 3`` pixels, and render the
-frames again when they are read: 2.6 kB a frame instead of 922 kB at 640x480.
+frames again when they are read: 2.7 kB a frame before compression (220 B with lzf on
+recorded episodes) instead of 922 kB at 640x480 (docs/DATA.md, "Storing tactile frames").
 
 Each stored frame keeps the CRC-32 of its pixels as recorded, and every re-rendered frame
 is checked against it, so reading gives the recorded frames bit for bit or fails naming the
@@ -31,7 +32,6 @@ from tactile_lfd.tactile.schema import TactipConfig
 from tactile_lfd.tactile.state import TaxelState
 
 RAW, STATE = "raw", "state"
-FRAME_STORAGE = (RAW, STATE)
 """How an episode stores a tactile stream: its pixels, or the states that render them."""
 
 

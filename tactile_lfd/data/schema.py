@@ -95,8 +95,10 @@ class DataConfig:
             validation (``demo_1000``) and test (``demo_1001``); recorded data sets 0 and
             splits the demos by ``policy.split`` instead.
         compression: HDF5 filter of the episode files (:class:`Compression`).
-        frames: How collected episodes store tactile frames (:class:`FrameStorage`):
-            ``state`` (re-rendered when read; ~300x smaller at 640x480) or ``raw`` pixels.
+        frames: How the ``collect`` stage's episodes store tactile frames
+            (:class:`FrameStorage`): ``state`` (the default: rendered again when read, bit
+            for bit; 26x smaller files at 128 px, 450x at 640x480: docs/DATA.md) or ``raw``
+            pixels. Imported recordings and DAgger's roll-outs always store pixels.
         lock_timeout: Seconds a job waits for a cache lock held by another job (computing
             the same dataset, processed file, latents or stage artifact) before it fails,
             naming the lock file and its holder (:mod:`tactile_lfd.data.locks`); 6 h,
@@ -115,7 +117,7 @@ class DataConfig:
     num_cae_trials: int = 20
     num_heldout_demos: int = 2
     compression: Compression = Compression.lzf
-    frames: FrameStorage = FrameStorage.raw
+    frames: FrameStorage = FrameStorage.state
     lock_timeout: float | None = 21600.0
     repo: str | None = None
     lerobot: LeRobotKeys = field(default_factory=LeRobotKeys)
