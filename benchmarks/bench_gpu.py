@@ -27,13 +27,13 @@ import argparse
 import os
 import tempfile
 import time
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import pytorch_lightning as pl  # noqa: E402
 import torch  # noqa: E402
 from bench_eval import holding_policy, throughput
-from bench_models import WARMUP, StepClock, bc_arrays
+from bench_models import bc_arrays, lightning_loop
 from common import parse, save
 from hydra.utils import instantiate  # noqa: E402
 from omegaconf import DictConfig  # noqa: E402
@@ -76,24 +76,10 @@ ROWS = [
 
 def fit_rate(cfg: DictConfig, module: StageModule, loader: DataLoader, steps: int) -> float:
     """Steps per second of ``cfg.trainer``'s accelerator and precision, after a warm-up."""
-    clock = StepClock()
+    device = torch.device("cuda" if cfg.trainer.accelerator in ("gpu", "cuda") else "cpu")
     with tempfile.TemporaryDirectory() as tmp:
-        trainer = pl.Trainer(
-            accelerator=cfg.trainer.accelerator,
-            devices=1,
-            precision=cfg.trainer.precision,
-            max_steps=WARMUP + steps,
-            logger=False,
-            enable_checkpointing=False,
-            enable_progress_bar=False,
-            enable_model_summary=False,
-            limit_val_batches=0,
-            num_sanity_val_steps=0,
-            callbacks=[clock],
-            default_root_dir=tmp,
-        )
-        trainer.fit(module, train_dataloaders=loader)
-    return steps / (clock.end - clock.start)
+        seconds = lightning_loop(module, loader, steps, device, Path(tmp), cfg.trainer.precision)
+    return 1.0 / seconds
 
 
 def cae_rate(cfg: DictConfig, steps: int) -> float:

@@ -117,13 +117,19 @@ def bare_loop(module: StageModule, loader: DataLoader, steps: int, device: torch
 
 
 def lightning_loop(
-    module: StageModule, loader: DataLoader, steps: int, device: torch.device, tmp: Path
+    module: StageModule,
+    loader: DataLoader,
+    steps: int,
+    device: torch.device,
+    tmp: Path,
+    precision: str | int = 32,
 ) -> float:
     """Seconds per step after the warm-up of ``pl.Trainer.fit`` on the same module."""
     clock = StepClock()
     trainer = pl.Trainer(
         accelerator=device.type,
         devices=1,
+        precision=precision,
         max_steps=WARMUP + steps,
         logger=False,
         enable_checkpointing=False,
