@@ -1,5 +1,8 @@
 """The closed-loop Policy: same numbers as training, frozen touch honoured in control."""
 
+import copy
+from collections import deque
+
 import numpy as np
 import pytest
 import torch
@@ -8,6 +11,7 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from tactile_lfd.models.bc_net import build_bc_net
+from tactile_lfd.models.cae import binary_input
 from tactile_lfd.models.datamodules import (
     DemoDataModule,
     action_chunks,
@@ -201,7 +205,7 @@ def test_temporal_ensemble_blends_each_chunks_prediction_for_now(compose_cfg, de
             policy.reset()
             for s in range(t + 1):
                 act(policy, episode, s)
-            chunks.append(policy._chunks[0])
+            chunks.append(policy._memory.chunks[0])
     policy.reset()
     actions = [act(policy, episode, t) for t in range(4)]
     np.testing.assert_allclose(actions[0], chunks[0][0], rtol=1e-5, atol=1e-6)
@@ -220,3 +224,55 @@ def test_chunk_below_one_fails_when_built(compose_cfg):
     cfg.policy.chunk = 0  # a config built in Python: the builder checks it too
     with pytest.raises(ValueError, match="policy.chunk=0"):
         build_bc_net(cfg, (16, 16, 16))
+
+
+def per_step_reference(policy, images, ssim, proprio):
+    """The actions of one episode as the policy computed them before it kept latents: both
+    images of every step encoded together, the head on that one step, the ensemble."""
+    chunks, out = deque(maxlen=policy.net.chunk), []
+    tactile = copy.deepcopy(policy.tactile)
+    tactile.reset()
+    with torch.no_grad():
+        for step_images, step_ssim, step_proprio in zip(images, ssim, proprio, strict=True):
+            p, s = torch.as_tensor(step_proprio)[None], torch.as_tensor(step_ssim)[None]
+            latents = policy.encoder.encode(binary_input(torch.as_tensor(step_images)[:, None]))
+            latents, s = tactile.step(latents[None], s)
+            chunk = policy.net.decode(policy.net(latents, s, p), p)[0].numpy()
+            chunks.appendleft(chunk)
+            ages = np.arange(len(chunks))
+            weights = np.exp(policy.ensemble_decay * (ages - ages[-1]))
+            predictions = np.stack([c[age] for c, age in zip(chunks, ages, strict=True)])
+            out.append((weights @ predictions / weights.sum()).astype(np.float32))
+    return np.stack(out)
+
+
+@pytest.mark.parametrize("variant", ["proposed", "frozen_tactile"])
+def test_a_batch_of_episodes_acts_as_each_episode_alone_bit_for_bit(compose_cfg, demos, variant):
+    policy, _ = build(compose_cfg, demos, f"variant={variant}", chunk=3, ensemble_decay=0.05)
+    # three episodes whose frames repeat (kept latents) and change, on one sensor or both;
+    # one ends early (drops out of the batch)
+    frames = [[0, 0, 1, 1, 2, 2, 3], [1, 2, 2, 2, 0, 5], [4, 4, 4, 3, 3, 1, 1]]
+    episodes = []
+    for e, order in zip(demos, frames, strict=True):
+        images = e.tactile[order].copy()
+        images[3, 1] = images[2, 1]  # one sensor repeats while the other changes
+        episodes.append((images, e.ssim[order], e.proprio[order]))
+    expected = [per_step_reference(policy, *episode) for episode in episodes]
+    alone = []
+    for images, ssim, proprio in episodes:
+        policy.reset()
+        alone.append(np.stack([policy.act(i[0], i[1], s, p)
+                               for i, s, p in zip(images, ssim, proprio, strict=True)]))
+    memories = [policy.memory() for _ in episodes]
+    together = [[] for _ in episodes]
+    for t in range(max(len(images) for images, _, _ in episodes)):
+        live = [i for i, (images, _, _) in enumerate(episodes) if t < len(images)]
+        actions = policy.act_batch(np.stack([episodes[i][0][t] for i in live]),
+                                   np.stack([episodes[i][1][t] for i in live]),
+                                   np.stack([episodes[i][2][t] for i in live]),
+                                   [memories[i] for i in live])
+        for i, action in zip(live, actions, strict=True):
+            together[i].append(action)
+    for reference, one, many in zip(expected, alone, together, strict=True):
+        np.testing.assert_array_equal(one, reference)
+        np.testing.assert_array_equal(np.stack(many), reference)

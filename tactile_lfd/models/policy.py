@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import copy
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +15,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 from torch import nn
 
-from tactile_lfd.models.bc_net import BCNet, build_bc_net
+from tactile_lfd.models.bc_net import ACTION_DIM, BCNet, build_bc_net
 from tactile_lfd.models.cae import ConvAutoencoder, binary_input
 from tactile_lfd.models.checkpoints import (
     CheckpointError,
@@ -51,6 +53,23 @@ def policy_config(cfg: DictConfig) -> dict[str, Any]:
     return out
 
 
+@dataclass
+class EpisodeMemory:
+    """What the policy keeps of one episode between its steps (:meth:`Policy.memory`).
+
+    Attributes:
+        tactile: The episode's own tactile stream (the frozen one holds its first frame).
+        chunks: The chunks ``(K, 12)`` of the last K steps, newest first (the ensemble's).
+        images: ``(2, S, S)`` the last step's binary images; ``None`` before the first.
+        latents: ``(2, C, L, L)`` their latent maps.
+    """
+
+    tactile: LiveTactile
+    chunks: deque[np.ndarray]
+    images: np.ndarray | None = None
+    latents: torch.Tensor | None = None
+
+
 class Policy(nn.Module):
     """Maps one step's preprocessed observation to the 12-D action.
 
@@ -85,7 +104,7 @@ class Policy(nn.Module):
         self.encoder, self.net, self.tactile = encoder, net, tactile
         self.ensemble_decay = float(ensemble_decay)
         self.config = dict(config or {})
-        self._chunks: deque[np.ndarray] = deque(maxlen=net.chunk)
+        self._memory = self.memory()
         self.eval()
 
     @classmethod
@@ -147,18 +166,15 @@ class Policy(nn.Module):
         """The state dict (weights and normalisers), detached, on the CPU."""
         return {key: value.detach().cpu() for key, value in self.state_dict().items()}
 
-    def reset(self) -> None:
-        """Start a new episode."""
-        self.tactile.reset()
-        self._chunks.clear()
+    def memory(self) -> EpisodeMemory:
+        """A new episode's memory, for :meth:`act_batch`."""
+        tactile = copy.deepcopy(self.tactile)
+        tactile.reset()
+        return EpisodeMemory(tactile, deque(maxlen=self.net.chunk))
 
-    def _ensembled(self, chunk: np.ndarray) -> np.ndarray:
-        """Add this step's ``(K, 12)`` chunk; the ensembled ``(12,)`` command for now."""
-        self._chunks.appendleft(chunk)
-        ages = np.arange(len(self._chunks))
-        predictions = np.stack([c[age] for c, age in zip(self._chunks, ages, strict=True)])
-        weights = np.exp(self.ensemble_decay * (ages - ages[-1]))
-        return (weights @ predictions / weights.sum()).astype(np.float32)
+    def reset(self) -> None:
+        """Start a new episode (of :meth:`act`)."""
+        self._memory = self.memory()
 
     @torch.no_grad()
     def act(
@@ -179,16 +195,84 @@ class Policy(nn.Module):
         Returns:
             ``(12,)`` float32 target poses, same layout, metric.
         """
+        images = np.stack([tactile_left, tactile_right])[None]
+        return self.act_batch(images, ssim[None], proprio[None], [self._memory])[0]
+
+    @torch.no_grad()
+    def act_batch(
+        self,
+        images: np.ndarray,
+        ssim: np.ndarray,
+        proprio: np.ndarray,
+        memories: Sequence[EpisodeMemory],
+    ) -> np.ndarray:
+        """One step of ``B`` episodes at once, each as :meth:`act` would take it alone.
+
+        Args:
+            images: ``(B, 2, S, S)`` binary images (left, right) of each episode's step.
+            ssim: ``(B, 2)`` their SSIM against their episode's first frames.
+            proprio: ``(B, 12)`` measured poses.
+            memories: Each episode's :class:`EpisodeMemory` (:meth:`memory` at its start).
+
+        Returns:
+            ``(B, 12)`` float32 target poses.
+        """
         device = self.net.action_norm.mean.device
-        proprio_t = torch.as_tensor(proprio, dtype=torch.float32, device=device)[None]
-        ssim_t = torch.as_tensor(ssim, dtype=torch.float32, device=device)[None]
-        latents = torch.zeros(1, 0, device=device)
-        if self.net.uses_tactile:
-            images = torch.as_tensor(np.stack([tactile_left, tactile_right]), device=device)
-            latents = self.encoder.encode(binary_input(images[:, None]))[None]
-            latents, ssim_t = self.tactile.step(latents, ssim_t)
-        chunk = self.net.decode(self.net(latents, ssim_t, proprio_t), proprio_t)[0]
-        return self._ensembled(chunk.cpu().numpy())
+        proprio_t = torch.as_tensor(proprio, dtype=torch.float32, device=device)
+        ssim_t = torch.as_tensor(ssim, dtype=torch.float32, device=device)
+        latents = self._latents(images, memories) if self.net.uses_tactile else None
+        actions = np.empty((len(memories), ACTION_DIM), dtype=np.float32)
+        for b, memory in enumerate(memories):
+            step_ssim, step_proprio = ssim_t[b : b + 1], proprio_t[b : b + 1]
+            step_latents = torch.zeros(1, 0, device=device)
+            if latents is not None:
+                step_latents, step_ssim = memory.tactile.step(latents[b][None], step_ssim)
+            predicted = self.net(step_latents, step_ssim, step_proprio)
+            chunk = self.net.decode(predicted, step_proprio)[0]
+            actions[b] = _ensembled(memory.chunks, chunk.cpu().numpy(), self.ensemble_decay)
+        return actions
+
+    def _latents(self, images: np.ndarray, memories: Sequence[EpisodeMemory]) -> torch.Tensor:
+        """``(B, 2, C, L, L)`` latents of ``images`` ``(B, 2, S, S)``; updates ``memories``.
+
+        An image equal to its sensor's last one keeps its latents; the others are encoded in
+        pairs (an odd one beside itself).
+        """
+        fresh = [
+            (b, side)
+            for b, memory in enumerate(memories)
+            for side in range(2)
+            if memory.images is None or not np.array_equal(images[b, side], memory.images[side])
+        ]
+        encoded: dict[tuple[int, int], torch.Tensor] = {}
+        if fresh:
+            device = self.net.action_norm.mean.device
+            order = fresh + fresh[-1:] * (len(fresh) % 2)
+            stacked = np.stack([images[b, side] for b, side in order])[:, None]
+            batch = binary_input(torch.as_tensor(stacked, device=device))
+            pairs = [self.encoder.encode(batch[i : i + 2]) for i in range(0, len(order), 2)]
+            encoded = dict(zip(fresh, torch.cat(pairs), strict=False))
+        out = []
+        for b, memory in enumerate(memories):
+            kept = memory.latents
+            step = torch.stack(
+                [encoded[b, side] if (b, side) in encoded else kept[side] for side in range(2)]
+            )
+            memory.images, memory.latents = images[b].copy(), step
+            out.append(step)
+        return torch.stack(out)
+
+
+def _ensembled(chunks: deque[np.ndarray], chunk: np.ndarray, decay: float) -> np.ndarray:
+    """Add this step's ``(K, 12)`` chunk to ``chunks``; the ensembled ``(12,)`` command now.
+
+    See :class:`Policy` (temporal ensembling).
+    """
+    chunks.appendleft(chunk)
+    ages = np.arange(len(chunks))
+    predictions = np.stack([c[age] for c, age in zip(chunks, ages, strict=True)])
+    weights = np.exp(decay * (ages - ages[-1]))
+    return (weights @ predictions / weights.sum()).astype(np.float32)
 
 
 def read_policy_file(path: str | Path) -> dict[str, Any]:
