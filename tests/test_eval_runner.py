@@ -15,7 +15,7 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import open_dict
 
-from tactile_lfd.evaluation.agents import ExpertAgent
+from tactile_lfd.evaluation.agents import Agent, ExpertAgent, expert_agent, policy_agent
 from tactile_lfd.evaluation.episode import run_episode
 from tactile_lfd.evaluation.protocols import plan
 from tactile_lfd.evaluation.runner import evaluate, evaluate_stage
@@ -195,3 +195,49 @@ def test_an_episode_past_its_wall_time_limit_is_a_failure_and_the_evaluation_goe
     assert entry["failures"] == {"wall_time_limit": runaways, "timeout": 4 - runaways}
     for seed, record in zip(seeds, records, strict=True):  # 0.25 s at 60 Hz: 15 steps
         assert record["steps"] == 15 or (seed % 2 and record["steps"] <= 5)  # 0.2 s a step
+
+
+class ExpertActsPolicyWatches(Agent):
+    """The scripted expert drives (it grasps: the tips touch); the policy watches each step.
+
+    Attributes:
+        actions: The policy's action of every step, ``(12,)`` each.
+        repeated: Per step and sensor, whether its binary image was the step before's.
+    """
+
+    name = "expert_acts_policy_watches"
+
+    def __init__(self, expert, watcher):
+        self.expert, self.watcher = expert, watcher
+        self.actions, self.repeated = [], []
+
+    def reset(self, observation, seed):
+        self.expert.reset(observation, seed)
+        self.watcher.reset(observation, seed)
+
+    def act(self, observation):
+        last = self.watcher.policy._memory.images
+        self.actions.append(self.watcher.act(observation))
+        images = self.watcher.policy._memory.images
+        if last is not None:
+            self.repeated.append([np.array_equal(images[s], last[s]) for s in range(2)])
+        return self.expert.act(observation)
+
+
+def test_the_policy_acts_alike_bit_for_bit_whether_it_keeps_latents_or_not(tiny_cfg, tmp_path):
+    cfg = tiny_cfg("eval.protocols=[initial_pose]", "eval.episodes=1", "eval.time_limit=1.5",
+                   "eval.video.per_protocol=0")
+    [spec] = plan(cfg)
+    torch.manual_seed(0)
+    weights = Policy.from_config(cfg).cpu_state_dict()
+    runs = {}
+    for keep in (True, False):
+        cfg.eval.keep_latents = keep
+        agent = ExpertActsPolicyWatches(expert_agent(cfg), policy_agent(cfg, weights))
+        assert agent.watcher.policy.keep_latents is keep
+        record = run_episode(cfg, spec, agent, tmp_path)
+        runs[keep] = record, np.stack(agent.actions), np.array(agent.repeated)
+    (kept, kept_actions, repeated), (encoded, encoded_actions, _) = runs[True], runs[False]
+    assert 0 < repeated.sum() < repeated.size  # images repeat and change: both paths ran
+    assert kept.outcome == encoded.outcome and kept.steps == encoded.steps == len(kept_actions)
+    np.testing.assert_array_equal(kept_actions, encoded_actions)

@@ -11,4 +11,6 @@ def test_auto_workers_take_at_least_eight_episodes_each_and_a_given_count_is_kep
     assert episode_workers(2, 12) == 2 and episode_workers(4, 3) == 3
     with caplog.at_level("WARNING"):
         assert episode_workers(2 * cores + 1, 100) == 2 * cores + 1
-    assert "more than twice" in caplog.text
+        assert episode_workers(2 * cores + 1, 100, "dagger.workers") == 2 * cores + 1
+    assert f"eval.workers={2 * cores + 1} is more than twice the {cores} cores" in caplog.text
+    assert f"dagger.workers={2 * cores + 1} is more than twice" in caplog.text

@@ -273,6 +273,12 @@ def test_a_batch_of_episodes_acts_as_each_episode_alone_bit_for_bit(compose_cfg,
                                    [memories[i] for i in live])
         for i, action in zip(live, actions, strict=True):
             together[i].append(action)
-    for reference, one, many in zip(expected, alone, together, strict=True):
+    policy.keep_latents = False
+    for (images, ssim, proprio), reference, one, many in zip(episodes, expected, alone, together,
+                                                             strict=True):
         np.testing.assert_array_equal(one, reference)
         np.testing.assert_array_equal(np.stack(many), reference)
+        policy.reset()
+        every_image_encoded = [policy.act(i[0], i[1], s, p)
+                               for i, s, p in zip(images, ssim, proprio, strict=True)]
+        np.testing.assert_array_equal(np.stack(every_image_encoded), reference)

@@ -133,8 +133,10 @@ class OpenLoopAgent(Agent):
 
 
 def policy_agent(cfg: DictConfig, weights: PolicyWeights) -> PolicyAgent:
-    """The :class:`PolicyAgent` of ``cfg`` with ``weights`` (see :mod:`.weights`)."""
-    return PolicyAgent(build_policy(cfg, weights), TactileFeatures.from_config(cfg.preprocess))
+    """The :class:`PolicyAgent` of ``cfg`` with ``weights`` (``eval.keep_latents``)."""
+    policy = build_policy(cfg, weights)
+    policy.keep_latents = bool(cfg.eval.keep_latents)
+    return PolicyAgent(policy, TactileFeatures.from_config(cfg.preprocess))
 
 
 def expert_agent(cfg: DictConfig, weights: Any = None) -> ExpertAgent:

@@ -70,19 +70,22 @@ EPISODES_PER_WORKER = 8
 ran 12 two-second episodes slower than one."""
 
 
-def episode_workers(requested: int | None, episodes: int) -> int:
+def episode_workers(requested: int | None, episodes: int, key: str = "eval.workers") -> int:
     """How many processes run ``episodes`` episodes.
 
-    ``requested`` (``eval.workers``) as given, but never more than the episodes; ``None``:
-    every core, but at least :data:`EPISODES_PER_WORKER` episodes each. More workers than
-    twice the cores are allowed (a shared machine's affinity may grow) and warned about.
+    ``requested`` (the config's ``key``) as given, but never more than the episodes;
+    ``None``: every core, but at least :data:`EPISODES_PER_WORKER` episodes each. More
+    workers than twice the cores are warned about, before any episode runs, and allowed:
+    the episodes' results do not depend on the worker count (only the wall time does), and
+    a shared machine's affinity may grow.
     """
     cores = available_cores()
     if requested is None:
         requested = min(cores, -(-episodes // EPISODES_PER_WORKER))
     elif requested > 2 * cores:
-        log.warning("eval.workers=%d is more than twice this process's %d cores: the "
-                    "episodes will compete for them", requested, cores)
+        log.warning("%s=%d is more than twice the %d cores this process may run on "
+                    "(os.cpu_count()=%s): the workers will compete for them, and each holds "
+                    "its own torch and MuJoCo", key, requested, cores, os.cpu_count())
     return max(1, min(requested, episodes))
 
 

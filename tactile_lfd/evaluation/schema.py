@@ -111,6 +111,11 @@ class EvalConfig:
             least 8 episodes each (a worker costs about 14 s to start).
         start_method: ``spawn`` or ``forkserver``.
         torch_threads: Torch threads per worker.
+        keep_latents: The policy reuses the latents of a tactile image equal to its sensor's
+            image of the step before (about half the images of an episode) instead of
+            encoding it again: the same actions, bit for bit
+            (:class:`~tactile_lfd.models.policy.Policy`); ``false`` encodes every image (to
+            measure what it saves, ``benchmarks/bench_eval.py``).
         time_limit: Episode length, s; ``null``: the protocol's task's own (15 s, re-grasp
             20 s).
         wall_time_limit: Wall-clock seconds one episode may run (checked between control
@@ -134,6 +139,7 @@ class EvalConfig:
     workers: int | None = None
     start_method: StartMethod = StartMethod.spawn
     torch_threads: int = 1
+    keep_latents: bool = True
     time_limit: float | None = None
     wall_time_limit: float | None = 600.0
     initial_pose: InitialPoseConfig = field(default_factory=InitialPoseConfig)

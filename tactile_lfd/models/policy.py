@@ -83,6 +83,14 @@ class Policy(nn.Module):
     predicted): a positive decay trusts the older predictions more, as in ACT, so the
     command changes smoothly; 0 averages them alike.
 
+    Several episodes step together through :meth:`act_batch`, each with its own
+    :class:`EpisodeMemory`; :meth:`act` is one episode's step with the policy's own memory.
+    Either gives every episode the actions it gets alone, bit for bit: an image equal to its
+    sensor's image of the step before keeps its latents (the encoder is deterministic;
+    :attr:`keep_latents`), the others are encoded two at a time (as one step encodes its two
+    images: CPU convolutions may round differently at other batch sizes), and the head runs
+    on one step at a time.
+
     Args:
         encoder: Module with ``encode(images (B, 1, S, S)) -> (B, C, L, L)``.
         net: The trained BC network.
@@ -90,6 +98,10 @@ class Policy(nn.Module):
         ensemble_decay: The ensemble's weight exponent per step of age.
         config: The plain config sections that build this policy (:func:`policy_config`),
             saved with its weights by :meth:`save`; ``{}`` if unknown.
+
+    Attributes:
+        keep_latents: Reuse the latents of an image equal to its sensor's last one (the
+            default; ``False`` encodes every image, e.g. to measure what reuse saves).
     """
 
     def __init__(
@@ -104,6 +116,7 @@ class Policy(nn.Module):
         self.encoder, self.net, self.tactile = encoder, net, tactile
         self.ensemble_decay = float(ensemble_decay)
         self.config = dict(config or {})
+        self.keep_latents = True
         self._memory = self.memory()
         self.eval()
 
@@ -242,7 +255,9 @@ class Policy(nn.Module):
             (b, side)
             for b, memory in enumerate(memories)
             for side in range(2)
-            if memory.images is None or not np.array_equal(images[b, side], memory.images[side])
+            if not self.keep_latents
+            or memory.images is None
+            or not np.array_equal(images[b, side], memory.images[side])
         ]
         encoded: dict[tuple[int, int], torch.Tensor] = {}
         if fresh:

@@ -17,7 +17,7 @@ from tactile_lfd.versions import ORACLE_REVISION, SIMULATION_REVISION
 RUNTIME_ONLY = {
     "train": ("resume", "num_workers", "latent_cache_dir"),
     "trainer": ("enable_progress_bar", "enable_model_summary", "log_every_n_steps"),
-    "eval": ("workers", "start_method", "torch_threads", "progress"),
+    "eval": ("workers", "start_method", "torch_threads", "keep_latents", "progress"),
     "dagger": ("workers",),
     "saliency": ("progress",),
 }
