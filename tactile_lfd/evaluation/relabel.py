@@ -135,7 +135,8 @@ def record_round(
     done = {job.name: _summary(dataset.path(job.name))
             for job in jobs if job.name in dataset.entries()}
     todo = [job for job in jobs if job.name not in done]
-    workers = episode_workers(cfg.dagger.workers, len(todo), "dagger.workers") if todo else 1
+    seconds = len(todo) * float(cfg.task.time_limit)
+    workers = episode_workers(cfg.dagger.workers, len(todo), seconds, "dagger.workers")
     portable, options = episode_pool(cfg, workers)
     with progress_bar(cfg.eval.progress) as progress:
         bar = progress.add_task(f"dagger round {round_}", total=len(todo))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import os
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -64,29 +65,39 @@ def _lost(spec: EpisodeSpec, error: BaseException) -> EpisodeRecord:
                          failure_reason(error), 0, 0.0, 0.0)
 
 
-EPISODES_PER_WORKER = 8
-"""Fewest episodes per worker when ``eval.workers`` is ``null``: starting a spawned worker
-(imports, MuJoCo, torch) costs about 14 s, several short episodes' worth, so two workers
-ran 12 two-second episodes slower than one."""
+SECONDS_PER_WORKER = 120.0
+"""Fewest simulated seconds of episodes per worker when ``eval.workers`` is ``null``.
+
+Starting a spawned worker (imports, MuJoCo, torch) costs about 14 s on a loaded 2-core
+machine, the steps of about 60 simulated seconds (~4 ms a 60 Hz step): two workers ran 12
+two-second episodes slower than one. 120 s is 8 episodes of the default 15 s.
+"""
 
 
-def episode_workers(requested: int | None, episodes: int, key: str = "eval.workers") -> int:
-    """How many processes run ``episodes`` episodes.
+def episode_workers(
+    requested: int | None, episodes: int, seconds: float, key: str = "eval.workers"
+) -> int:
+    """How many processes run ``episodes`` episodes of ``seconds`` simulated seconds in all.
 
     ``requested`` (the config's ``key``) as given, but never more than the episodes;
-    ``None``: every core, but at least :data:`EPISODES_PER_WORKER` episodes each. More
-    workers than twice the cores are warned about, before any episode runs, and allowed:
-    the episodes' results do not depend on the worker count (only the wall time does), and
-    a shared machine's affinity may grow.
+    ``None``: every core, but at least :data:`SECONDS_PER_WORKER` each (a short evaluation
+    runs in this process, without a pool). More workers than twice the cores are warned
+    about, before any episode runs, and allowed: the episodes' results do not depend on the
+    worker count (only the wall time does), and a shared machine's affinity may grow.
     """
     cores = available_cores()
     if requested is None:
-        requested = min(cores, -(-episodes // EPISODES_PER_WORKER))
+        requested = min(cores, math.ceil(seconds / SECONDS_PER_WORKER))
     elif requested > 2 * cores:
         log.warning("%s=%d is more than twice the %d cores this process may run on "
                     "(os.cpu_count()=%s): the workers will compete for them, and each holds "
                     "its own torch and MuJoCo", key, requested, cores, os.cpu_count())
     return max(1, min(requested, episodes))
+
+
+def episode_seconds(cfg: DictConfig) -> float:
+    """An episode's simulated length at most: ``eval.time_limit``, else ``task.time_limit``."""
+    return float(cfg.eval.time_limit if cfg.eval.time_limit is not None else cfg.task.time_limit)
 
 
 def run_episodes(
@@ -104,7 +115,7 @@ def run_episodes(
         RuntimeError: If the pool breaks before any episode finished (it could not start
             its workers): nothing was measured, and nothing is recorded as a failure.
     """
-    workers = episode_workers(cfg.eval.workers, len(specs))
+    workers = episode_workers(cfg.eval.workers, len(specs), len(specs) * episode_seconds(cfg))
     portable, options = episode_pool(cfg, workers)
     yield from run_in_workers(
         _run_spec, specs, workers,

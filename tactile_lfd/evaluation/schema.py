@@ -108,7 +108,9 @@ class EvalConfig:
             from the collection's; the same for every job of a sweep by default, so variants
             meet the same episodes.
         workers: Worker processes; ``null``: every core of this process's affinity, with at
-            least 8 episodes each (a worker costs about 14 s to start).
+            least 120 simulated seconds of episodes each (their time limits: a worker costs
+            about 14 s to start), so a short evaluation runs in this process. More than twice
+            the cores is warned about (the results do not depend on it).
         start_method: ``spawn`` or ``forkserver``.
         torch_threads: Torch threads per worker.
         keep_latents: The policy reuses the latents of a tactile image equal to its sensor's
