@@ -14,6 +14,8 @@ Throughput: ``--episodes`` episodes of each of ``--protocols`` of ``--time-limit
 paths interleaved (old, new per worker count, ``--rounds`` times; the medians); ``wall``
 includes the workers' start (imports, policy build); the two paths' episode records
 (outcome, steps, simulated time) are compared: ``same episodes`` says whether all agree.
+``CPU``: CPU seconds of this process and its workers (on a machine other jobs load, the
+wall time swings with their load; the CPU time much less).
 
 Per-step split (one thread): one episode of the scripted expert (it grasps: the tips touch
 and the images change), ``--steps`` control steps: the env's step (physics and both tactile
@@ -31,6 +33,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import tempfile
 import time
 from pathlib import Path
@@ -66,16 +69,24 @@ def holding_policy(cfg: DictConfig) -> Policy:
     return policy
 
 
+def cpu_seconds() -> float:
+    """CPU seconds of this process and of its ended children (a pool's workers)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(
+        resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def evaluation(cfg: DictConfig, policy: Policy, workers: int, keep: bool) -> dict:
     """One ``evaluate`` of ``cfg``'s episodes with ``workers`` processes; its figures."""
     cfg.eval.workers, cfg.eval.keep_latents = workers, keep
     with tempfile.TemporaryDirectory() as run_dir:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), cpu_seconds()
         entries = evaluate(cfg, policy, run_dir)
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, cpu_seconds() - cpu
         records = json.loads((Path(run_dir) / "eval" / "episodes.json").read_text())
     return {
         "wall_s": wall,
+        "cpu_s": cpu,
         "busy_s": sum(r["seconds"] for r in records),
         "steps": sum(r["steps"] for r in records),
         "episodes": [[r["protocol"], r["index"], r["outcome"], r["steps"], r["sim_time"]]
@@ -104,6 +115,7 @@ def throughput(cfg: DictConfig, policy: Policy, rounds: int) -> list[dict]:
             "steps": done[0]["steps"],
             "wall_s": wall,
             "walls_s": [d["wall_s"] for d in done],
+            "cpu_s": float(np.median([d["cpu_s"] for d in done])),
             "episodes_per_min_wall": 60.0 * episodes / wall,
             "ms_per_step_in_episode": float(np.median(
                 [1000.0 * d["busy_s"] / d["steps"] for d in done])),
@@ -194,16 +206,18 @@ def markdown(result: dict) -> str:
         f"{result['image_size']} px images; 1-min load average {load[0]:.1f} -> {load[1]:.1f})",
         "",
         "| workers | path | episodes | steps | wall | episodes/min (wall) | ms/step in episode | "
-        "speed-up (wall, new/old) | successes | same episodes |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "speed-up (wall, new/old) | CPU | speed-up (CPU, new/old) | successes | same episodes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    old = {row["workers"]: row["wall_s"] for row in result["throughput"] if row["path"] == "old"}
+    old = {row["workers"]: row for row in result["throughput"] if row["path"] == "old"}
     for row in result["throughput"]:
         successes = ", ".join(f"{p} {n}" for p, n in row["successes"].items())
         lines.append(
             f"| {row['workers']} | {row['path']} | {row['episodes']} | {row['steps']} | "
             f"{row['wall_s']:.1f} s | {row['episodes_per_min_wall']:.1f} | "
-            f"{row['ms_per_step_in_episode']:.2f} | {old[row['workers']] / row['wall_s']:.2f}x | "
+            f"{row['ms_per_step_in_episode']:.2f} | "
+            f"{old[row['workers']]['wall_s'] / row['wall_s']:.2f}x | {row['cpu_s']:.1f} s | "
+            f"{old[row['workers']]['cpu_s'] / row['cpu_s']:.2f}x | "
             f"{successes} | {'yes' if row['same_episodes'] else 'NO'} |"
         )
     split_ = result["split"]
