@@ -21,7 +21,8 @@ Per-step split (one thread): one episode of the scripted expert (it grasps: the 
 and the images change), ``--steps`` control steps: the env's step (physics and both tactile
 frames), preprocessing (binarise + SSIM) and the policy on the same observations: encoding
 every image (old), keeping unchanged images' latents (new), and ``act_batch`` of four
-episodes at once (lock-step batching), per episode.
+episodes at once (lock-step batching), per episode; the three take turns at every step,
+``max(--rounds, 3)`` passes.
 Writes ``benchmarks/results/eval.json`` and ``eval.md`` and prints the table.
 
     python benchmarks/bench_eval.py [--policy PATH] [--protocols initial_pose]
@@ -71,8 +72,10 @@ def holding_policy(cfg: DictConfig) -> Policy:
 
 def cpu_seconds() -> float:
     """CPU seconds of this process and of its ended children (a pool's workers)."""
-    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(
-        resource.RUSAGE_CHILDREN)
+    own, children = (
+        resource.getrusage(resource.RUSAGE_SELF),
+        resource.getrusage(resource.RUSAGE_CHILDREN),
+    )
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
@@ -89,8 +92,9 @@ def evaluation(cfg: DictConfig, policy: Policy, workers: int, keep: bool) -> dic
         "cpu_s": cpu,
         "busy_s": sum(r["seconds"] for r in records),
         "steps": sum(r["steps"] for r in records),
-        "episodes": [[r["protocol"], r["index"], r["outcome"], r["steps"], r["sim_time"]]
-                     for r in records],
+        "episodes": [
+            [r["protocol"], r["index"], r["outcome"], r["steps"], r["sim_time"]] for r in records
+        ],
         "successes": {p: e["successes"] for p, e in entries.items()},
     }
 
@@ -101,27 +105,29 @@ def throughput(cfg: DictConfig, policy: Policy, rounds: int) -> list[dict]:
     for _ in range(rounds):
         for workers in (1, 2):
             for path, keep in PATHS.items():
-                runs.setdefault((workers, path), []).append(
-                    evaluation(cfg, policy, workers, keep))
+                runs.setdefault((workers, path), []).append(evaluation(cfg, policy, workers, keep))
     reference = runs[1, "old"][0]["episodes"]
     rows = []
     for (workers, path), done in runs.items():
         wall = float(np.median([d["wall_s"] for d in done]))
         episodes = len(done[0]["episodes"])
-        rows.append({
-            "workers": workers,
-            "path": path,
-            "episodes": episodes,
-            "steps": done[0]["steps"],
-            "wall_s": wall,
-            "walls_s": [d["wall_s"] for d in done],
-            "cpu_s": float(np.median([d["cpu_s"] for d in done])),
-            "episodes_per_min_wall": 60.0 * episodes / wall,
-            "ms_per_step_in_episode": float(np.median(
-                [1000.0 * d["busy_s"] / d["steps"] for d in done])),
-            "successes": done[0]["successes"],
-            "same_episodes": all(d["episodes"] == reference for d in done),
-        })
+        rows.append(
+            {
+                "workers": workers,
+                "path": path,
+                "episodes": episodes,
+                "steps": done[0]["steps"],
+                "wall_s": wall,
+                "walls_s": [d["wall_s"] for d in done],
+                "cpu_s": float(np.median([d["cpu_s"] for d in done])),
+                "episodes_per_min_wall": 60.0 * episodes / wall,
+                "ms_per_step_in_episode": float(
+                    np.median([1000.0 * d["busy_s"] / d["steps"] for d in done])
+                ),
+                "successes": done[0]["successes"],
+                "same_episodes": all(d["episodes"] == reference for d in done),
+            }
+        )
     return rows
 
 
@@ -148,53 +154,53 @@ def expert_stream(cfg: DictConfig, steps: int) -> tuple[list, list[float]]:
     return stream, env_s, preprocess_s
 
 
-def policy_seconds(policy: Policy, stream: list, keep: bool) -> list[float]:
-    """Seconds of each step of ``policy.act`` along ``stream``."""
-    policy.keep_latents = keep
-    policy.reset()
-    seconds = []
-    for images, ssim, proprio in stream:
-        t0 = time.perf_counter()
-        policy.act(images[0], images[1], ssim, proprio)
-        seconds.append(time.perf_counter() - t0)
-    return seconds
+CASES = {
+    "policy, old (every image encoded)": (False, 1),
+    "policy, new (unchanged images kept)": (True, 1),
+    f"policy, new, {BATCH} episodes in one act_batch (per episode)": (True, BATCH),
+}
+"""The policy's cases of the split: ``eval.keep_latents`` and the episodes per call."""
 
 
-def batch_seconds(policy: Policy, stream: list) -> list[float]:
-    """Seconds per episode of each step of :data:`BATCH` episodes in one ``act_batch``."""
-    policy.keep_latents = True
-    memories = [policy.memory() for _ in range(BATCH)]
-    seconds = []
-    for images, ssim, proprio in stream:
-        batch = [np.repeat(x[None], BATCH, axis=0) for x in (images, ssim, proprio)]
-        t0 = time.perf_counter()
-        policy.act_batch(*batch, memories)
-        seconds.append((time.perf_counter() - t0) / BATCH)
+def policy_seconds(policy: Policy, stream: list, rounds: int) -> dict[str, list[float]]:
+    """Seconds per episode of each step of each of :data:`CASES` along ``stream``.
+
+    The cases take turns at every step (each with its own episodes' memories), so that a
+    change of the machine's load falls on all of them alike.
+    """
+    seconds: dict[str, list[float]] = {name: [] for name in CASES}
+    for _ in range(rounds):
+        memories = {name: [policy.memory() for _ in range(n)] for name, (_, n) in CASES.items()}
+        for images, ssim, proprio in stream:
+            for name, (keep, n) in CASES.items():
+                batch = [np.repeat(x[None], n, axis=0) for x in (images, ssim, proprio)]
+                policy.keep_latents = keep
+                t0 = time.perf_counter()
+                policy.act_batch(*batch, memories[name])
+                seconds[name].append((time.perf_counter() - t0) / n)
     return seconds
 
 
 def split(cfg: DictConfig, policy: Policy, steps: int, rounds: int) -> dict:
-    """Per-step milliseconds of an expert episode's parts, one thread (interleaved rounds)."""
+    """Per-step milliseconds of an expert episode's parts, one thread."""
     previous = torch.get_num_threads()
     torch.set_num_threads(1)
     stream, env_s, preprocess_s = expert_stream(cfg, steps)
-    timings: dict[str, list[float]] = {"env step": env_s, "preprocess": preprocess_s}
-    cases = {"policy, old (every image encoded)": lambda: policy_seconds(policy, stream, False),
-             "policy, new (unchanged images kept)": lambda: policy_seconds(policy, stream, True),
-             f"policy, new, {BATCH} episodes in one act_batch (per episode)":
-                 lambda: batch_seconds(policy, stream)}
-    for _ in range(max(rounds, 3)):
-        for name, case in cases.items():
-            timings.setdefault(name, []).extend(case())
+    timings = {
+        "env step": env_s,
+        "preprocess": preprocess_s,
+        **policy_seconds(policy, stream, max(rounds, 3)),
+    }
     torch.set_num_threads(previous)
     images = np.stack([s[0] for s in stream])
     kept = float((images[1:] == images[:-1]).all(axis=(2, 3)).mean()) if len(stream) > 1 else 0.0
     return {
         "steps": len(stream),
         "kept_image_fraction": kept,
-        "parts": {name: {"mean_ms": 1000 * float(np.mean(v)),
-                         "median_ms": 1000 * float(np.median(v))}
-                  for name, v in timings.items()},
+        "parts": {
+            name: {"mean_ms": 1000 * float(np.mean(v)), "median_ms": 1000 * float(np.median(v))}
+            for name, v in timings.items()
+        },
     }
 
 
@@ -221,32 +227,51 @@ def markdown(result: dict) -> str:
             f"{successes} | {'yes' if row['same_episodes'] else 'NO'} |"
         )
     split_ = result["split"]
-    lines += ["", f"Per-step split, one thread: an expert episode of {split_['steps']} steps "
-              f"({split_['kept_image_fraction']:.0%} of its images equal the step before's; "
-              f"budget {FRAME_MS:.1f} ms at 60 Hz)", "",
-              "| part | mean | median | share of a 60 Hz frame |", "|---|---|---|---|"]
+    lines += [
+        "",
+        f"Per-step split, one thread: an expert episode of {split_['steps']} steps "
+        f"({split_['kept_image_fraction']:.0%} of its images equal the step before's; "
+        f"budget {FRAME_MS:.1f} ms at 60 Hz)",
+        "",
+        "| part | mean | median | share of a 60 Hz frame |",
+        "|---|---|---|---|",
+    ]
     for name, row in split_["parts"].items():
-        lines.append(f"| {name} | {row['mean_ms']:.2f} ms | {row['median_ms']:.2f} ms | "
-                     f"{row['mean_ms'] / FRAME_MS:.0%} |")
+        lines.append(
+            f"| {name} | {row['mean_ms']:.2f} ms | {row['median_ms']:.2f} ms | "
+            f"{row['mean_ms'] / FRAME_MS:.0%} |"
+        )
     return "\n".join(lines) + "\n"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--policy", type=Path, default=None,
-                        help="a trained bc/policy.pt (default: a fresh one holding still)")
-    parser.add_argument("--protocols", default="initial_pose",
-                        help="comma-separated eval.protocols")
+    parser.add_argument(
+        "--policy",
+        type=Path,
+        default=None,
+        help="a trained bc/policy.pt (default: a fresh one holding still)",
+    )
+    parser.add_argument(
+        "--protocols", default="initial_pose", help="comma-separated eval.protocols"
+    )
     parser.add_argument("--episodes", type=int, default=12)
-    parser.add_argument("--time-limit", default="2.0",
-                        help="seconds per episode, or 'task' for the protocols' own")
+    parser.add_argument(
+        "--time-limit", default="2.0", help="seconds per episode, or 'task' for the protocols' own"
+    )
     parser.add_argument("--rounds", type=int, default=1)
     parser.add_argument("--steps", type=int, default=600)
     args = parse(parser, {"episodes": 2, "time_limit": "0.2", "steps": 3, "rounds": 1})
     limit = "null" if args.time_limit == "task" else args.time_limit
-    cfg = compose([
-        f"eval.protocols=[{args.protocols}]", f"eval.time_limit={limit}",
-        f"eval.episodes={args.episodes}", "eval.video.per_protocol=0", "eval.progress=false"])
+    cfg = compose(
+        [
+            f"eval.protocols=[{args.protocols}]",
+            f"eval.time_limit={limit}",
+            f"eval.episodes={args.episodes}",
+            "eval.video.per_protocol=0",
+            "eval.progress=false",
+        ]
+    )
     policy = holding_policy(cfg) if args.policy is None else Policy.from_checkpoint(args.policy)
     load_before = os.getloadavg()[0]
     result = {

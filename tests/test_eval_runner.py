@@ -225,8 +225,8 @@ class ExpertActsPolicyWatches(Agent):
 
 
 def test_the_policy_acts_alike_bit_for_bit_whether_it_keeps_latents_or_not(tiny_cfg, tmp_path):
-    cfg = tiny_cfg("eval.protocols=[initial_pose]", "eval.episodes=1", "eval.time_limit=1.5",
-                   "eval.video.per_protocol=0")
+    overrides = ("eval.protocols=[initial_pose]", "eval.episodes=1", "eval.time_limit=1.5")
+    cfg = tiny_cfg(*overrides, "eval.video.per_protocol=0")
     [spec] = plan(cfg)
     torch.manual_seed(0)
     weights = Policy.from_config(cfg).cpu_state_dict()

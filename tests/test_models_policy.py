@@ -246,6 +246,13 @@ def per_step_reference(policy, images, ssim, proprio):
     return np.stack(out)
 
 
+def acted_alone(policy, images, ssim, proprio):
+    """``policy.act`` along one episode's steps, from a reset: ``(T, 12)``."""
+    policy.reset()
+    steps = zip(images, ssim, proprio, strict=True)
+    return np.stack([policy.act(i[0], i[1], s, p) for i, s, p in steps])
+
+
 @pytest.mark.parametrize("variant", ["proposed", "frozen_tactile"])
 def test_a_batch_of_episodes_acts_as_each_episode_alone_bit_for_bit(compose_cfg, demos, variant):
     policy, _ = build(compose_cfg, demos, f"variant={variant}", chunk=3, ensemble_decay=0.05)
@@ -258,27 +265,20 @@ def test_a_batch_of_episodes_acts_as_each_episode_alone_bit_for_bit(compose_cfg,
         images[3, 1] = images[2, 1]  # one sensor repeats while the other changes
         episodes.append((images, e.ssim[order], e.proprio[order]))
     expected = [per_step_reference(policy, *episode) for episode in episodes]
-    alone = []
-    for images, ssim, proprio in episodes:
-        policy.reset()
-        alone.append(np.stack([policy.act(i[0], i[1], s, p)
-                               for i, s, p in zip(images, ssim, proprio, strict=True)]))
+    alone = [acted_alone(policy, *episode) for episode in episodes]
     memories = [policy.memory() for _ in episodes]
     together = [[] for _ in episodes]
     for t in range(max(len(images) for images, _, _ in episodes)):
         live = [i for i, (images, _, _) in enumerate(episodes) if t < len(images)]
-        actions = policy.act_batch(np.stack([episodes[i][0][t] for i in live]),
-                                   np.stack([episodes[i][1][t] for i in live]),
-                                   np.stack([episodes[i][2][t] for i in live]),
-                                   [memories[i] for i in live])
+        inputs = [np.stack([episodes[i][part][t] for i in live]) for part in range(3)]
+        actions = policy.act_batch(*inputs, [memories[i] for i in live])
         for i, action in zip(live, actions, strict=True):
             together[i].append(action)
     policy.keep_latents = False
-    for (images, ssim, proprio), reference, one, many in zip(episodes, expected, alone, together,
-                                                             strict=True):
+    every_image_encoded = [acted_alone(policy, *episode) for episode in episodes]
+    for reference, one, many, encoded in zip(
+        expected, alone, together, every_image_encoded, strict=True
+    ):
         np.testing.assert_array_equal(one, reference)
         np.testing.assert_array_equal(np.stack(many), reference)
-        policy.reset()
-        every_image_encoded = [policy.act(i[0], i[1], s, p)
-                               for i, s, p in zip(images, ssim, proprio, strict=True)]
-        np.testing.assert_array_equal(np.stack(every_image_encoded), reference)
+        np.testing.assert_array_equal(encoded, reference)

@@ -89,9 +89,12 @@ def episode_workers(
     if requested is None:
         requested = min(cores, math.ceil(seconds / SECONDS_PER_WORKER))
     elif requested > 2 * cores:
-        log.warning("%s=%d is more than twice the %d cores this process may run on "
-                    "(os.cpu_count()=%s): the workers will compete for them, and each holds "
-                    "its own torch and MuJoCo", key, requested, cores, os.cpu_count())
+        message = (
+            f"{key}={requested} is more than twice the {cores} cores this process may "
+            f"run on (os.cpu_count()={os.cpu_count()}): the workers will compete for "
+            "them, and each holds its own torch and MuJoCo"
+        )
+        log.warning(message)
     return max(1, min(requested, episodes))
 
 
