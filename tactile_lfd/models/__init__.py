@@ -13,7 +13,8 @@ the config schema can be loaded without torch):
   is read (never running code from it; ``CheckpointError`` names a refused or damaged file).
 - :mod:`tactile_lfd.models.latents`: ``encode_episodes(encoder, episodes)``,
   ``cached_latents(encoder, episodes, cache_dir)``.
-- :mod:`tactile_lfd.models.policy`: ``Policy.act(tactile_left, tactile_right, ssim, proprio)``;
+- :mod:`tactile_lfd.models.policy`: ``Policy.act(tactile_left, tactile_right, ssim, proprio)``
+  (``Policy.act_batch(images, ssim, proprio, memories)``: several episodes' steps at once);
   ``Policy.from_config(cfg)``, ``policy.save(path)`` and ``Policy.from_checkpoint(path)``
   (weights, normalisers and the config sections that build it: no composed config needed);
   ``ConvAutoencoder.from_checkpoint(path)`` (:mod:`tactile_lfd.models.cae`) likewise for a
