@@ -37,3 +37,18 @@ def test_every_benchmark_runs_tiny_and_leaves_the_results_alone(name, tmp_path):
     table = (tiny / f"{name}.md").read_text()
     assert "|---" in table and table.strip() in done.stdout
     assert _results() == before
+
+
+def test_run_all_replaces_only_a_benchmarks_own_block_and_keeps_the_notes():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import run_all
+
+    doc = (
+        "# Benchmarks\n\n## Sim\n\n" + run_all.block("sim", "old table") + "\n\nA note.\n\n"
+        "## Eval\n\n" + run_all.block("eval", "eval table") + "\n\nAnother note.\n"
+    )
+    updated = run_all.assemble(doc, {"sim": run_all.block("sim", "new table")})
+    assert updated == doc.replace("old table", "new table")
+    added = run_all.assemble(doc, {"growth": run_all.block("growth", "growth table")})
+    assert added.startswith(doc.rstrip()) and added.count("growth table") == 1
+    assert f"## {run_all.TITLES['growth']}" in added
