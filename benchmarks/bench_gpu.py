@@ -32,7 +32,8 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import torch  # noqa: E402
-from bench_eval import holding_policy, throughput
+from bench_eval import evaluation as timed_evaluation
+from bench_eval import holding_policy
 from bench_models import bc_arrays, lightning_loop
 from common import parse, save
 from hydra.utils import instantiate  # noqa: E402
@@ -40,7 +41,7 @@ from omegaconf import DictConfig  # noqa: E402
 from torch.utils.data import DataLoader  # noqa: E402
 
 from tactile_lfd.config import compose  # noqa: E402
-from tactile_lfd.evaluation.runner import episode_workers  # noqa: E402
+from tactile_lfd.evaluation.runner import episode_seconds, episode_workers  # noqa: E402
 from tactile_lfd.models.bc_net import build_bc_net  # noqa: E402
 from tactile_lfd.models.datamodules import (  # noqa: E402
     EpochShuffle,
@@ -144,8 +145,11 @@ def main() -> None:
         ]
     )
     # first, before training initialises CUDA in this process (the workers are forked)
-    workers = episode_workers(cfg.eval.workers, args.episodes)
-    evaluation = throughput(cfg, holding_policy(cfg), workers, args.episodes)
+    workers = episode_workers(cfg.eval.workers, args.episodes, args.episodes * episode_seconds(cfg))
+    cfg.eval.episodes = args.episodes
+    evaluation = timed_evaluation(cfg, holding_policy(cfg), workers, keep=True)
+    evaluation["workers"] = workers
+    evaluation["episodes_per_min_wall"] = 60.0 * len(evaluation["episodes"]) / evaluation["wall_s"]
     results = {
         "cae_images_per_s": cae_rate(cfg, args.cae_steps),
         "bc_samples_per_s": bc_rate(cfg, args.bc_steps),

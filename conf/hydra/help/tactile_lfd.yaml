@@ -32,7 +32,7 @@ template: |
     task            pinch_grasp, pinch_grasp_disturbance, pinch_grasp_regrasp
     task/uncertainty none, rig (the rig's per-episode errors)
     tactile         tactip
-    robot           floating
+    robot           floating, panda (two Franka Panda arms, Cartesian impedance)
     data            sim, recorded, lerobot (data.repo=PATH: a LeRobot v3 dataset)
     preprocess      cpu, paper
     importer        rosbag, video_csv
