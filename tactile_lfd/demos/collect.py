@@ -190,7 +190,7 @@ def record_rollout(
             observation[LABEL] = label
         states = None
         if recorder.sensors:
-            taxels = env.task.read_taxels(env.physics)
+            taxels = env.task.last_taxels  # those the observation's frames were rendered from
             states = {f"tactile_{side}": state_vector(s) for side, s in taxels.items()}
         recorder.add(observation, action, states=states)
 

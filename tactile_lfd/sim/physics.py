@@ -178,17 +178,10 @@ class Physics(mujoco.Physics):
         raw.mocap_pos[self._mocap_index] = positions
         raw.mocap_quat[self._mocap_index] = quats
         raw.xfrc_applied[self._object_body, :3] = push
-        if self.arms is not None:
-            self.arms.apply(self.model.ptr, raw)
 
     @functools.cached_property
     def _knocker_mocap(self) -> int:
         return int(self.model.body_mocapid[self.model.name2id("knocker", "body")])
-
-    def drive_knocker(self, position: np.ndarray, quat: np.ndarray) -> None:
-        """Move the knock-off rod (:mod:`tactile_lfd.sim.knock_off`) to ``position`` ``(3,)``."""
-        self._raw.mocap_pos[self._knocker_mocap] = position
-        self._raw.mocap_quat[self._knocker_mocap] = quat
 
     def ee_pose(self, side: str) -> np.ndarray:
         """One end-effector's pose, ``(7,)`` position + quaternion (wxyz)."""
@@ -237,7 +230,8 @@ class Physics(mujoco.Physics):
 
     arms: Any = None
     """The Panda arms' controller (``robot=panda``: a
-    :class:`tactile_lfd.sim.panda.controller.PandaArms`), run at every :meth:`drive`;
+    :class:`tactile_lfd.sim.panda.controller.PandaArms`), run before every substep's
+    ``mj_step`` in :meth:`run_substeps`;
     ``None``: the floating end-effectors on their welds."""
 
     def object_lift(self) -> float:

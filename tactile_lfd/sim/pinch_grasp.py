@@ -116,6 +116,8 @@ class PinchGrasp(base.Task):
         self.schedule = PushSchedule()
         self._reader: TaxelReader | None = None  # both sensors in one pass over the contacts
         self._reader_model: object = None
+        self.last_taxels: dict[str, TaxelState] = {}
+        """Both sensors' taxel states, by side, as the last observation read them."""
         self._rig = Rig(settings.uncertainty, obj)
         self.rig: RigSample | None = None
         self._reset_episode_state()
@@ -387,7 +389,7 @@ class PinchGrasp(base.Task):
 
     def get_observation(self, physics: Physics) -> collections.OrderedDict[str, np.ndarray]:
         """Observations in the order of :meth:`observation_spec`."""
-        taxels = self.read_taxels(physics)
+        taxels = self.last_taxels = self.read_taxels(physics)
         values = {
             "proprio": self._measured_now(physics),
             "proprio_stream": self._proprio_stream.copy(),
