@@ -13,7 +13,11 @@ rounds (medians count; the machine is shared):
   logic, taxel reads, observations), replaying the same commands (planned before the
   timing, so the policy does not count; it must end in the same ``qpos`` too);
 * **env + tactile 128x128 x2** and **640x480 x2**: both TacTips rendering a frame per
-  control step (60 Hz).
+  control step (60 Hz);
+* **env + tactile 128x128 x2, robot=panda**: the same plan on the two Franka arms under the
+  Cartesian impedance controller at the physics rate (``docs/ROBOT.md``), replaying the
+  arms' own first play of it (their trajectory is not the floating rig's); its ratio to the
+  floating rig's 128x128 row is the median of the rounds' ratios.
 
 With ``--baseline DIR`` every round also runs the three environment cases from the package
 in ``DIR`` (e.g. ``git worktree add --detach /tmp/base edbf3ac``, the env before it was made
@@ -54,6 +58,8 @@ from tactile_lfd.sim.environment import PinchGraspEnvironment  # noqa: E402
 from tactile_lfd.sim.scene import SIDES  # noqa: E402
 
 BARE = "bare mj_step of the same trajectory"
+PANDA = "env + tactile 128x128 x2, robot=panda"
+PANDA_KWARGS = {"tactile": {"width": 128, "height": 128}, "robot": {"name": "panda"}}
 ENV_CASES = {
     "env without rendering": {"render_tactile": False},
     "env + tactile 128x128 x2": {"tactile": {"width": 128, "height": 128}},
@@ -62,6 +68,7 @@ ENV_CASES = {
 TARGETS = {
     "env without rendering": ("vs_bare_physics", 0.5),
     "env + tactile 640x480 x2": ("real_time_factor", 10.0),
+    PANDA: ("real_time_factor", 5.0),
 }
 """Case: (figure, the least it should reach)."""
 
@@ -278,10 +285,12 @@ def main() -> None:
     cv2.setNumThreads(1)
     load_before = os.getloadavg()[0]
     bare = BareReplay(args.seconds)
+    panda = play(_env(args.seconds, render_tactile=False, robot=PANDA_KWARGS["robot"]))
     label = None if args.baseline is None else baseline_name(args.baseline)
     samples: dict[str, dict[str, list[float]]] = {}
     for _ in range(args.rounds):
-        figures = {BARE: bare.measure(), **env_round(args.seconds, bare.episode)}
+        figures = {BARE: bare.measure(), **env_round(args.seconds, bare.episode),
+                   PANDA: measure_env(PANDA_KWARGS, args.seconds, panda)}
         if args.baseline is not None:
             base = baseline_round(args.baseline, args.seconds)
             figures.update({f"{name}, {label}": s for name, s in base.items()})
@@ -293,6 +302,9 @@ def main() -> None:
         name: {"figure": f, "at_least": v, "met": cases[name][f] >= v}
         for name, (f, v) in TARGETS.items()
     }
+    floating = [p / f for p, f in zip(samples[PANDA]["cpu"],
+                                      samples["env + tactile 128x128 x2"]["cpu"], strict=True)]
+    versus = statistics.median(floating)
     payload = {
         "unit": "simulated seconds per CPU second of the measuring thread (real-time factor), "
         "one core; 'wall': per wall-clock second (the same on a quiet machine)",
@@ -303,10 +315,12 @@ def main() -> None:
         "physics_rate_hz": 960,
         "control_rate_hz": 60,
         "cases": cases,
+        "panda_vs_floating_128": {"median": versus, "samples": floating},
         "load_average_1min": {"start": load_before, "end": os.getloadavg()[0]},
         "machine": {"mujoco": mujoco.__version__},
     }
-    save("sim", payload, _table(cases, targets), args.tiny)
+    note = f"robot=panda / floating at 128x128 (CPU, median of the rounds' ratios): {versus:.2f}."
+    save("sim", payload, _table(cases, targets) + "\n\n" + note, args.tiny)
 
 
 if __name__ == "__main__":
