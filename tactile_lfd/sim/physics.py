@@ -145,9 +145,12 @@ class Physics(mujoco.Physics):
                 if knocker is not None:
                     data.mocap_pos[rod] = knocker[index]
                     data.mocap_quat[rod] = targets.knocker_quat
-                if arms is not None:
+                if arms is None:
+                    mj.mj_step(model, data)
+                else:  # the controller reads the kinematics and bias force of mj_step1
+                    mj.mj_step1(model, data)
                     arms.apply(model, data)
-                mj.mj_step(model, data)
+                    mj.mj_step2(model, data)
                 position_out[...] = tip_pos
                 quat_out[...] = tip_quat
         finally:

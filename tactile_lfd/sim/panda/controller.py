@@ -68,15 +68,29 @@ class PandaArms:
         self.seed = np.stack([seed, seed])
         self.rest = self.seed.copy()
         self.detail: str | None = None
-        self._jacp = np.zeros((2, 3, model.nv))
-        self._jacr = np.zeros((2, 3, model.nv))
+        # preallocated: apply runs at the physics rate, where numpy's temporaries and Python's
+        # indexing, not the arithmetic, are the cost
+        self._jac = np.zeros((2, 6, model.nv))
+        self._jac_rows = [(side[:3], side[3:]) for side in self._jac]
+        # flat indices of each arm's 6 x 7 block of its full Jacobian (one np.take)
+        rows = np.arange(2)[:, None, None] * 6 + np.arange(6)[None, :, None]
+        self._arm_index = rows * model.nv + self.dadr[:, None, :]
         self._arm_jac = np.zeros((2, 6, 7))
-        self._bias = np.zeros(model.nv)
+        self._arm_jac_t = self._arm_jac.transpose(0, 2, 1)
         self._error = np.zeros((2, 6))
+        self._rotation_errors = list(self._error[:, 3:])
         self._conjugate = np.zeros(4)
         self._turn = np.zeros(4)
         self._regulariser = 1e-6 * np.eye(6)
+        self._gram = np.zeros((2, 6, 6))
+        self._moment = np.zeros((2, 6, 1))
+        self._twist = np.zeros((2, 6, 1))
+        self._wrench = np.zeros((2, 6))
+        self._posture = np.zeros((2, 7))
         self._solved = np.zeros((2, 6))
+        self._tau = np.zeros((2, 7, 1))
+        self._scratch = np.zeros((2, 7))
+        self._data: Any = None
         self._homes: dict[bytes, np.ndarray] = {}
 
     # --- kinematics ---------------------------------------------------------------------
@@ -85,50 +99,86 @@ class PandaArms:
         """Positions and Jacobians at the current joints (not the last step's)."""
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
-        for side, body in enumerate(self.bodies):
-            mujoco.mj_jacBody(model, data, self._jacp[side], self._jacr[side], body)
-            start = self.dadr[side, 0]
-            self._arm_jac[side, :3] = self._jacp[side][:, start:start + 7]
-            self._arm_jac[side, 3:] = self._jacr[side][:, start:start + 7]
+        self._jacobians(model, data)
+
+    def _jacobians(self, model: Any, data: Any) -> None:
+        """The sensor frames' Jacobians, of the kinematics in ``data``."""
+        for body, (jacp, jacr) in zip(self.bodies, self._jac_rows, strict=True):
+            mujoco.mj_jacBody(model, data, jacp, jacr, body)
+        np.take(self._jac, self._arm_index, out=self._arm_jac)
+
+    def _bind(self, data: Any) -> None:
+        """Views of what :meth:`apply` reads and writes in ``data`` (once per ``MjData``)."""
+        self._data = data
+        self._views = (
+            data.qpos[self._q].reshape(2, 7),
+            data.qvel[self._dq].reshape(2, 7),
+            data.qfrc_bias[self._dq].reshape(2, 7, 1),
+            data.ctrl[self._ctrl].reshape(2, 7, 1),
+            data.mocap_pos[_pair(self.mocap)],
+            data.mocap_quat[_pair(self.mocap)],
+            data.xpos[_pair(self.bodies)],
+            data.xquat[_pair(self.bodies)],
+        )
 
     def jacobians(self) -> np.ndarray:
         """``(2, 6, 7)`` the arms' sensor-frame Jacobians of the last :meth:`apply`."""
         return self._arm_jac
 
-    def _errors(self, data: Any, positions: np.ndarray, quats: np.ndarray) -> np.ndarray:
-        """``(2, 6)`` pose errors towards the targets, world frame (rotation vectors)."""
-        error = self._error
-        error[:, :3] = positions - data.xpos[self.bodies]
-        for side, body in enumerate(self.bodies):
-            mujoco.mju_negQuat(self._conjugate, data.xquat[body])
-            mujoco.mju_mulQuat(self._turn, quats[side], self._conjugate)
-            if self._turn[0] < 0:  # the shorter way round
-                self._turn *= -1.0
-            mujoco.mju_quat2Vel(error[side, 3:], self._turn, 1.0)
+    def _errors(self, positions: np.ndarray, quats: np.ndarray, tip_positions: np.ndarray,
+                tip_quats: np.ndarray) -> np.ndarray:
+        """``(2, 6)`` pose errors towards the targets, world frame (rotation vectors).
+
+        Args:
+            positions: ``(2, 3)`` target positions.
+            quats: ``(2, 4)`` target quaternions (wxyz).
+            tip_positions: ``(2, 3)`` the sensor frames' positions (``xpos``).
+            tip_quats: ``(2, 4)`` the sensor frames' quaternions (``xquat``).
+        """
+        error, conjugate, turn = self._error, self._conjugate, self._turn
+        np.subtract(positions, tip_positions, out=error[:, :3])
+        for tip, quat, rotation in zip(tip_quats, quats, self._rotation_errors, strict=True):
+            mujoco.mju_negQuat(conjugate, tip)
+            mujoco.mju_mulQuat(turn, quat, conjugate)
+            if turn[0] < 0:  # the shorter way round
+                turn *= -1.0
+            mujoco.mju_quat2Vel(rotation, turn, 1.0)
         return error
 
     # --- control ------------------------------------------------------------------------
 
     def apply(self, model: Any, data: Any) -> None:
-        """Set the motors' torques for the step about to run, towards the mocap targets."""
-        self._kinematics(model, data)
-        mujoco.mj_comVel(model, data)
-        mujoco.mj_rne(model, data, 0, self._bias)
-        error = self._errors(data, data.mocap_pos[self.mocap], data.mocap_quat[self.mocap])
+        """Set the motors' torques for the step about to run, towards the mocap targets.
+
+        Call it between ``mujoco.mj_step1`` and ``mujoco.mj_step2``: it reads the kinematics
+        and the bias force (``qfrc_bias``) of the state the step starts from.
+        """
+        if data is not self._data:
+            self._bind(data)
+        q, dq, bias, ctrl, *poses = self._views
+        self._jacobians(model, data)
+        error = self._errors(*poses)
         _clip(error[:, :3], self.cfg.max_position_error)
         _clip(error[:, 3:], self.cfg.max_rotation_error)
-        jac, jac_t = self._arm_jac, self._arm_jac.transpose(0, 2, 1)
-        q, dq = data.qpos[self._q].reshape(2, 7), data.qvel[self._dq].reshape(2, 7)
-        twist = (jac @ dq[..., None])[..., 0]
-        wrench = self.stiffness * error - self.damping * twist
-        posture = self.cfg.nullspace_stiffness * (self.rest - q) - self.cfg.nullspace_damping * dq
-        gram = jac @ jac_t + self._regulariser
-        moment = (jac @ posture[..., None])[..., 0]
+        jac, jac_t, scratch = self._arm_jac, self._arm_jac_t, self._scratch
+        twist, wrench, posture = self._twist, self._wrench, self._posture
+        gram, moment, solved, tau = self._gram, self._moment, self._solved, self._tau
+        np.matmul(jac, dq[..., None], out=twist)
+        np.multiply(self.stiffness, error, out=wrench)  # K e - D J dq
+        wrench -= np.multiply(self.damping, twist[..., 0], out=twist[..., 0])
+        np.subtract(self.rest, q, out=posture)  # k_n (q_rest - q) - d_n dq
+        posture *= self.cfg.nullspace_stiffness
+        posture -= np.multiply(self.cfg.nullspace_damping, dq, out=scratch)
+        np.matmul(jac, jac_t, out=gram)
+        gram += self._regulariser
+        np.matmul(jac, posture[..., None], out=moment)
         for side in range(2):  # (J J^T)^-1 J posture, by Cholesky: 6 x 6, positive definite
             mujoco.mju_cholFactor(gram[side], 0.0)
-            mujoco.mju_cholSolve(self._solved[side], gram[side], moment[side])
-        tau = (jac_t @ (wrench - self._solved)[..., None])[..., 0] + posture
-        data.ctrl[self._ctrl] = (tau + self._bias[self._dq].reshape(2, 7)).ravel()
+            mujoco.mju_cholSolve(solved[side], gram[side], moment[side, :, 0])
+        wrench -= solved
+        np.matmul(jac_t, wrench[..., None], out=tau)
+        tau[..., 0] += posture
+        np.add(tau, bias, out=ctrl)
 
     # --- placement ----------------------------------------------------------------------
 
@@ -161,7 +211,8 @@ class PandaArms:
         for _ in range(iterations):
             data.qpos[self.qadr] = q
             self._kinematics(model, data)
-            error = self._errors(data, positions, quats)
+            error = self._errors(positions, quats, data.xpos[self.bodies],
+                                 data.xquat[self.bodies])
             if np.max(np.abs(error)) < tolerance:
                 return q
             jac = self.jacobians()
@@ -218,6 +269,13 @@ def _span(indices: np.ndarray) -> slice:
     if not np.array_equal(indices.ravel(), np.arange(start, start + indices.size)):
         raise ValueError(f"the arms' joints are not consecutive: {indices.tolist()}")
     return slice(start, start + indices.size)
+
+
+def _pair(ids: list[int]) -> slice:
+    """The two distinct ids ``[first, second]`` as a slice (a view, where a list copies)."""
+    first, second = ids
+    stop = 2 * second - first
+    return slice(first, stop if stop >= 0 else None, second - first)
 
 
 def _clip(vectors: np.ndarray, length: float) -> None:
