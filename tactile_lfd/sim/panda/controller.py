@@ -62,34 +62,41 @@ class PandaArms:
         self._ctrl = _span(self.actuators)
         self.bodies = [model.body(f"{s}_ee").id for s in SIDES]
         self.mocap = [model.body_mocapid[model.body(f"{s}_target").id] for s in SIDES]
-        self.stiffness = np.repeat([arm.translational_stiffness, arm.rotational_stiffness], 3)
-        self.damping = np.repeat([arm.translational_damping, arm.rotational_damping], 3)
+        gains = [[arm.translational_stiffness, arm.rotational_stiffness],
+                 [arm.translational_damping, arm.rotational_damping]]
+        # (6, 1) each: they multiply the pose error and the twist as columns
+        self.stiffness, self.damping = np.repeat(gains, 3, axis=1)[..., None]
         seed = np.asarray(arm.rest_posture, dtype=float)
         self.seed = np.stack([seed, seed])
         self.rest = self.seed.copy()
+        self._rest = self.rest[..., None]
         self.detail: str | None = None
-        # preallocated: apply runs at the physics rate, where numpy's temporaries and Python's
-        # indexing, not the arithmetic, are the cost
+        # preallocated, vectors as columns (2, n, 1): apply runs at the physics rate, where
+        # numpy's temporaries and Python's indexing, not the arithmetic, are the cost
         self._jac = np.zeros((2, 6, model.nv))
         self._jac_rows = [(side[:3], side[3:]) for side in self._jac]
-        # flat indices of each arm's 6 x 7 block of its full Jacobian (one np.take)
+        # flat indices of each arm's 6 x 7 block of its full Jacobian (one ndarray.take)
         rows = np.arange(2)[:, None, None] * 6 + np.arange(6)[None, :, None]
         self._arm_index = rows * model.nv + self.dadr[:, None, :]
         self._arm_jac = np.zeros((2, 6, 7))
         self._arm_jac_t = self._arm_jac.transpose(0, 2, 1)
         self._error = np.zeros((2, 6))
         self._rotation_errors = list(self._error[:, 3:])
+        limits = (arm.max_position_error, arm.max_rotation_error)
+        self._clipped = list(zip(self._error.reshape(4, 3), limits * 2, strict=True))
         self._conjugate = np.zeros(4)
         self._turn = np.zeros(4)
         self._regulariser = 1e-6 * np.eye(6)
         self._gram = np.zeros((2, 6, 6))
-        self._moment = np.zeros((2, 6, 1))
         self._twist = np.zeros((2, 6, 1))
-        self._wrench = np.zeros((2, 6))
-        self._posture = np.zeros((2, 7))
-        self._solved = np.zeros((2, 6))
+        self._wrench = np.zeros((2, 6, 1))
+        self._posture = np.zeros((2, 7, 1))
+        self._moment = np.zeros((2, 6, 1))
+        self._solved = np.zeros((2, 6, 1))
+        # per arm: (J J^T + eps I, J posture, their solution), 6 x 6, (6,), (6,)
+        self._cholesky = list(zip(self._gram, self._moment[..., 0], self._solved[..., 0],
+                                  strict=True))
         self._tau = np.zeros((2, 7, 1))
-        self._scratch = np.zeros((2, 7))
         self._data: Any = None
         self._homes: dict[bytes, np.ndarray] = {}
 
@@ -105,14 +112,14 @@ class PandaArms:
         """The sensor frames' Jacobians, of the kinematics in ``data``."""
         for body, (jacp, jacr) in zip(self.bodies, self._jac_rows, strict=True):
             mujoco.mj_jacBody(model, data, jacp, jacr, body)
-        np.take(self._jac, self._arm_index, out=self._arm_jac)
+        self._jac.take(self._arm_index, out=self._arm_jac)
 
     def _bind(self, data: Any) -> None:
         """Views of what :meth:`apply` reads and writes in ``data`` (once per ``MjData``)."""
         self._data = data
         self._views = (
-            data.qpos[self._q].reshape(2, 7),
-            data.qvel[self._dq].reshape(2, 7),
+            data.qpos[self._q].reshape(2, 7, 1),
+            data.qvel[self._dq].reshape(2, 7, 1),
             data.qfrc_bias[self._dq].reshape(2, 7, 1),
             data.ctrl[self._ctrl].reshape(2, 7, 1),
             data.mocap_pos[_pair(self.mocap)],
@@ -157,27 +164,27 @@ class PandaArms:
             self._bind(data)
         q, dq, bias, ctrl, *poses = self._views
         self._jacobians(model, data)
-        error = self._errors(*poses)
-        _clip(error[:, :3], self.cfg.max_position_error)
-        _clip(error[:, 3:], self.cfg.max_rotation_error)
-        jac, jac_t, scratch = self._arm_jac, self._arm_jac_t, self._scratch
-        twist, wrench, posture = self._twist, self._wrench, self._posture
-        gram, moment, solved, tau = self._gram, self._moment, self._solved, self._tau
-        np.matmul(jac, dq[..., None], out=twist)
-        np.multiply(self.stiffness, error, out=wrench)  # K e - D J dq
-        wrench -= np.multiply(self.damping, twist[..., 0], out=twist[..., 0])
-        np.subtract(self.rest, q, out=posture)  # k_n (q_rest - q) - d_n dq
-        posture *= self.cfg.nullspace_stiffness
-        posture -= np.multiply(self.cfg.nullspace_damping, dq, out=scratch)
-        np.matmul(jac, jac_t, out=gram)
-        gram += self._regulariser
-        np.matmul(jac, posture[..., None], out=moment)
-        for side in range(2):  # (J J^T)^-1 J posture, by Cholesky: 6 x 6, positive definite
-            mujoco.mju_cholFactor(gram[side], 0.0)
-            mujoco.mju_cholSolve(solved[side], gram[side], moment[side, :, 0])
-        wrench -= solved
-        np.matmul(jac_t, wrench[..., None], out=tau)
-        tau[..., 0] += posture
+        self._errors(*poses)
+        for row, limit in self._clipped:  # each error's position and rotation part
+            if (norm := mujoco.mju_norm3(row)) > limit:
+                row *= limit / norm
+        jac, jac_t, cfg = self._arm_jac, self._arm_jac_t, self.cfg
+        twist, wrench, posture, tau = self._twist, self._wrench, self._posture, self._tau
+        np.matmul(jac, dq, out=twist)
+        np.multiply(self.stiffness, self._error[..., None], out=wrench)  # K e - D J dq
+        wrench -= np.multiply(self.damping, twist, out=twist)
+        np.subtract(self._rest, q, out=posture)  # k_n (q_rest - q) - d_n dq
+        posture *= cfg.nullspace_stiffness
+        posture -= np.multiply(cfg.nullspace_damping, dq, out=tau)  # tau: scratch
+        np.matmul(jac, jac_t, out=self._gram)
+        self._gram += self._regulariser
+        np.matmul(jac, posture, out=self._moment)
+        for gram, moment, solved in self._cholesky:  # (J J^T)^-1 J posture: 6 x 6, pos. def.
+            mujoco.mju_cholFactor(gram, 0.0)
+            mujoco.mju_cholSolve(solved, gram, moment)
+        wrench -= self._solved
+        np.matmul(jac_t, wrench, out=tau)
+        tau += posture
         np.add(tau, bias, out=ctrl)
 
     # --- placement ----------------------------------------------------------------------
@@ -198,7 +205,7 @@ class PandaArms:
         data.qpos[self.qadr] = q
         data.qvel[self.dadr] = 0.0
         data.ctrl[self.actuators] = 0.0
-        self.rest = q.copy()
+        self.rest[...] = q
         self._kinematics(model, data)
 
     def solve(self, model: Any, data: Any, positions: np.ndarray, quats: np.ndarray,
@@ -276,14 +283,6 @@ def _pair(ids: list[int]) -> slice:
     first, second = ids
     stop = 2 * second - first
     return slice(first, stop if stop >= 0 else None, second - first)
-
-
-def _clip(vectors: np.ndarray, length: float) -> None:
-    """Shorten rows of ``vectors`` ``(2, 3)`` longer than ``length``, in place."""
-    for row in vectors:
-        norm = mujoco.mju_norm3(row)
-        if norm > length:
-            row *= length / norm
 
 
 GAINS = ("translational_stiffness", "rotational_stiffness", "translational_damping",
