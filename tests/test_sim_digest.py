@@ -4,9 +4,11 @@
 every substep, ``np.isin`` in the taxel binding, full-band rendering) by
 ``python -m tactile_lfd.testing.sim_digest``: per protocol a SHA-256 over every time step's
 ``qpos``, ``qvel``, mocap targets, applied forces, observations (tactile frames included),
-reward, discount and step type. On the machine that recorded them (same CPU model, MuJoCo
-and NumPy) the digests must match exactly; elsewhere BLAS kernels may round differently, so
-only the outcomes are compared.
+reward, discount and step type (the ``panda`` protocol, two Franka arms, was recorded at
+ca12046, before their controller reused ``mj_step1``'s kinematics and bias force, with
+``sim_digest.roll_and_lift`` of that checkout). On the machine that recorded them (same CPU
+model, MuJoCo and NumPy) the digests must match exactly; elsewhere BLAS kernels may round
+differently, so only the outcomes are compared.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import pytest
 
 from tactile_lfd.testing import sim_digest
 
-pytestmark = pytest.mark.e2e  # nine whole episodes, one of them at 640x480
+pytestmark = pytest.mark.e2e  # ten whole episodes, one of them at 640x480
 
 RECORDED = json.loads((Path(__file__).parent / "sim_digests.json").read_text())
 

@@ -4,14 +4,15 @@ Each protocol plays the open-loop roll-and-lift (:mod:`tactile_lfd.sim.open_loop
 environment of the real composed config and hashes, at every time step, the physics state
 (``qpos``, ``qvel``, mocap targets), every observation array (tactile frames included), the
 reward, the discount and the step type; the protocols cover the nominal task, the rig's
-uncertainty, random pushes, the knock-off and both kinds of divergence.
+uncertainty, random pushes, the knock-off, both kinds of divergence and ``robot=panda``.
 
     python -m tactile_lfd.testing.sim_digest > tests/sim_digests.json
 
 ``tests/test_sim_digest.py`` compares them with the ones recorded in
 ``tests/sim_digests.json`` (at commit edbf3ac, before the substep loop left the task's
-hooks). Digests are bit-exact, so they hold on one machine (:func:`machine`: CPU model,
-MuJoCo, NumPy; BLAS kernels differ between CPUs); the outcomes hold everywhere.
+hooks; ``panda`` at ca12046, before the arms' controller reused ``mj_step1``'s kinematics).
+Digests are bit-exact, so they hold on one machine (:func:`machine`: CPU model, MuJoCo,
+NumPy; BLAS kernels differ between CPUs); the outcomes hold everywhere.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ PROTOCOLS: dict[str, tuple[tuple[str, ...], dict[str, Any]]] = {
     ),
     "no_render": (("seed=2",), {"render_tactile": False}),
     "paper_camera": (("seed=4", "tactile.width=640", "tactile.height=480"), {"time_limit": 2.0}),
+    "panda": (("seed=0", "robot=panda", *SMALL), {"time_limit": 4.0}),
 }
 """Name: (config overrides, environment overrides) of each roll-and-lift protocol."""
 DIVERGING = (np.nan, 1e6)

@@ -7,8 +7,9 @@ Control law, per arm and physics step (as ``franka_example_controllers``'
     F   = K e - D J dq                     (K, D: diag(translational, rotational))
     tau = J^T F + (I - J^T J^T+) (k_n (q_rest - q) - d_n dq) + c(q, dq) + g(q)
 
-``c + g`` is MuJoCo's bias force (Coriolis, centrifugal and gravity, recomputed at the
-step's state): the real arm compensates gravity itself and the example adds Coriolis.
+``c + g`` is MuJoCo's bias force (Coriolis, centrifugal and gravity, ``qfrc_bias`` of the
+step's state, as ``mj_step1`` left it): the real arm compensates gravity itself and the
+example adds Coriolis.
 Torques go to one motor per joint whose ``ctrlrange`` is FCI's torque limit.
 
 Faults (:meth:`PandaArms.fault`), checked every control step: a joint within
@@ -69,7 +70,6 @@ class PandaArms:
         seed = np.asarray(arm.rest_posture, dtype=float)
         self.seed = np.stack([seed, seed])
         self.rest = self.seed.copy()
-        self._rest = self.rest[..., None]
         self.detail: str | None = None
         # preallocated, vectors as columns (2, n, 1): apply runs at the physics rate, where
         # numpy's temporaries and Python's indexing, not the arithmetic, are the cost
@@ -173,7 +173,7 @@ class PandaArms:
         np.matmul(jac, dq, out=twist)
         np.multiply(self.stiffness, self._error[..., None], out=wrench)  # K e - D J dq
         wrench -= np.multiply(self.damping, twist, out=twist)
-        np.subtract(self._rest, q, out=posture)  # k_n (q_rest - q) - d_n dq
+        np.subtract(self.rest[..., None], q, out=posture)  # k_n (q_rest - q) - d_n dq
         posture *= cfg.nullspace_stiffness
         posture -= np.multiply(cfg.nullspace_damping, dq, out=tau)  # tau: scratch
         np.matmul(jac, jac_t, out=self._gram)
@@ -205,7 +205,7 @@ class PandaArms:
         data.qpos[self.qadr] = q
         data.qvel[self.dadr] = 0.0
         data.ctrl[self.actuators] = 0.0
-        self.rest[...] = q
+        self.rest = q.copy()
         self._kinematics(model, data)
 
     def solve(self, model: Any, data: Any, positions: np.ndarray, quats: np.ndarray,
