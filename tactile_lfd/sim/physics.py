@@ -233,8 +233,8 @@ class Physics(mujoco.Physics):
 
     arms: Any = None
     """The Panda arms' controller (``robot=panda``: a
-    :class:`tactile_lfd.sim.panda.controller.PandaArms`), run before every substep's
-    ``mj_step`` in :meth:`run_substeps`;
+    :class:`tactile_lfd.sim.panda.controller.PandaArms`), run in every substep of
+    :meth:`run_substeps`, between ``mj_step1`` and ``mj_step2`` (the substep's ``mj_step`` in two);
     ``None``: the floating end-effectors on their welds."""
 
     def object_lift(self) -> float:
