@@ -40,7 +40,8 @@ def _flange_in_base(q: np.ndarray) -> np.ndarray:
 
 @pytest.fixture
 def panda_env(compose_cfg):
-    cfg = compose_cfg(*PANDA)
+    # the nominal rig: the pinch below is set up from the exact home pose (no base errors)
+    cfg = compose_cfg(*PANDA, "task/uncertainty=none")
     env = make_env(cfg, render_tactile=False)
     env.reset()
     return env, np.array(cfg.robot.home_pose), cfg

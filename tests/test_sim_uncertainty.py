@@ -14,7 +14,7 @@ from tactile_lfd.sim.registry import make_env
 
 SMALL = {"tactile": {"width": 32, "height": 32}}
 FRAMES = ("tactile.width=32", "tactile.height=32")
-RIG = "task/uncertainty=rig"  # the default task is the nominal rig (none)
+RIG = "task/uncertainty=rig"  # the default task (task/uncertainty=none: the nominal rig)
 
 
 def _object_trace(env) -> np.ndarray:

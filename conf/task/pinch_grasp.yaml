@@ -3,6 +3,6 @@
 # seconds), e.g. task.object.name=marker task.object.mass=0.02.
 defaults:
   - task_schema
-  # the rig's per-episode errors (conf/task/uncertainty/): none by default;
-  # task/uncertainty=rig draws the real rig's (docs/TASK.md)
-  - uncertainty: none
+  # the rig's per-episode errors (conf/task/uncertainty/), drawn by default (docs/TASK.md);
+  # task/uncertainty=none gives the nominal rig (the task before issue 12)
+  - uncertainty: rig

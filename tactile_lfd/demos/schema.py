@@ -78,8 +78,9 @@ class ScriptedParams:
 
     Attributes:
         desk_search: Find the desk by touch in the first lowering, each tip on its own
-            (``true``: the desk's height in each arm's frame is unknown, as with
-            ``task/uncertainty=rig``); ``false``: the operator knows it (the nominal rig).
+            (``true``, the default: the desk's height in each arm's frame is unknown, as
+            with ``task/uncertainty=rig``); ``false``: the operator knows it (exact only
+            on the nominal rig, ``task/uncertainty=none``).
         sight: Approach where the object is seen (``true``: a person's first look, at its
             initial pose, once), or
             ``false``: blind, at the nominal grasp centre (the home pose's centre, yaw 0)
@@ -98,7 +99,9 @@ class ScriptedParams:
             objects up to 28.6 mm).
         desk_press: How far the tips are lowered into the desk.
         close_speed: Closing speed of a tip that feels nothing yet.
-        touch_depth: Estimated depth that counts as a contact.
+        touch_depth: Estimated depth that counts as a contact while closing: above what a
+            tip sliding over the desk reads (up to 0.34 mm with the rig's desk errors, whose
+            presses range over about +-0.35 mm; ``docs/TASK.md``).
         min_gap: Closest the two tips' centres come while searching (their skins touch
             below twice the tip radius).
         squeeze_depth: Depth pressed into the object before rolling.
@@ -127,7 +130,7 @@ class ScriptedParams:
     """
 
     sight: bool = False
-    desk_search: bool = False
+    desk_search: bool = True
     blind_margin: float = 0.02
     profile: MoveProfile = MoveProfile.linear
     approach_time: float = 0.7
@@ -135,7 +138,7 @@ class ScriptedParams:
     wide: float = 0.045
     desk_press: float = 0.001
     close_speed: float = 0.03
-    touch_depth: float = 3e-4
+    touch_depth: float = 4.5e-4
     min_gap: float = 0.037
     squeeze_depth: float = 0.003
     squeeze_time: float = 0.8

@@ -32,18 +32,23 @@ from tactile_lfd.sim import open_loop
 from tactile_lfd.sim.registry import make_env
 
 SMALL = ("tactile.width=64", "tactile.height=64")
+NOMINAL = "task/uncertainty=none"  # recorded before the rig became the default task
 PROTOCOLS: dict[str, tuple[tuple[str, ...], dict[str, Any]]] = {
-    "nominal": (("seed=0", "tactile.width=128", "tactile.height=128"), {}),
+    "nominal": (("seed=0", NOMINAL, "tactile.width=128", "tactile.height=128"), {}),
     "rig": (("seed=3", "task/uncertainty=rig", *SMALL), {}),
-    "push": (("seed=1", "task=pinch_grasp_disturbance", *SMALL), {}),
-    "knock_off": (("seed=0", "task=pinch_grasp_regrasp", *SMALL), {"time_limit": 6.0}),
+    "push": (("seed=1", "task=pinch_grasp_disturbance", NOMINAL, *SMALL), {}),
+    "knock_off": (
+        ("seed=0", "task=pinch_grasp_regrasp", NOMINAL, *SMALL), {"time_limit": 6.0}
+    ),
     "rig_knock_off": (
         ("seed=5", "task=pinch_grasp_regrasp", "task/uncertainty=rig", *SMALL),
         {"time_limit": 5.0},
     ),
-    "no_render": (("seed=2",), {"render_tactile": False}),
-    "paper_camera": (("seed=4", "tactile.width=640", "tactile.height=480"), {"time_limit": 2.0}),
-    "panda": (("seed=0", "robot=panda", *SMALL), {"time_limit": 4.0}),
+    "no_render": (("seed=2", NOMINAL), {"render_tactile": False}),
+    "paper_camera": (
+        ("seed=4", NOMINAL, "tactile.width=640", "tactile.height=480"), {"time_limit": 2.0}
+    ),
+    "panda": (("seed=0", NOMINAL, "robot=panda", *SMALL), {"time_limit": 4.0}),
 }
 """Name: (config overrides, environment overrides) of each roll-and-lift protocol."""
 DIVERGING = (np.nan, 1e6)
@@ -88,7 +93,7 @@ def roll_and_lift(overrides: tuple[str, ...], env_overrides: dict[str, Any]) -> 
 
 def diverging(value: float) -> dict[str, Any]:
     """Ten steps at home, then an action with ``x = value``; then a step that resets."""
-    env = make_env(compose(["seed=0", *SMALL]))
+    env = make_env(compose(["seed=0", NOMINAL, *SMALL]))
     digest = hashlib.sha256()
     time_step = env.reset()
     home = time_step.observation["proprio"]
