@@ -94,7 +94,7 @@ def _dense_render(renderer, displacement):
     fine = np.floor(centres * SUBPIXEL).astype(np.int64)
     col, row = np.clip(fine // SUBPIXEL, renderer._low.T, renderer._high.T).T
     phase = fine % SUBPIXEL
-    index = (row * width + col)[:, None] + renderer._offsets
+    index = (row * width + col)[:, None] + renderer._offsets[1] * width + renderer._offsets[0]
     weight = renderer._sprites[phase[:, 1] * SUBPIXEL + phase[:, 0]] * brightness[:, None]
     light = np.bincount(index.ravel(), weight.ravel().astype(float), minlength=height * width)
     pins = np.clip(np.rint(light.reshape(height, width)), 0, 255)
@@ -103,7 +103,7 @@ def _dense_render(renderer, displacement):
 
 @pytest.mark.parametrize("spread", [0.0, 0.03, 0.5])
 def test_render_matches_a_dense_float64_render_up_to_rounding(tactip, spread):
-    """Accumulating only the lit band, in float32, changes no pixel by more than one level."""
+    """Accumulating only the lit box, in float32, changes no pixel by more than one level."""
     displacement = np.random.default_rng(2).normal(0.0, spread, (330, 2))
     frame = tactip.renderer.render(displacement).astype(int)
     dense = _dense_render(tactip.renderer, displacement).astype(int)

@@ -10,9 +10,10 @@ so a frame is a deterministic function of the displacement and an undeformed sen
 
 Speed: the background (window, vignetting, noise) is precomputed; pins are splatted in
 float32 from a bank of pre-blurred sprites at ``SUBPIXEL x SUBPIXEL`` sub-pixel phases with
-one ``np.add.at`` into a reused buffer covering only the band of rows the sprites reach, and
-that band alone is added to the background with saturating ``cv2.add``; an undeformed
-sensor's frame is a copy of the reference.
+one ``np.add.at`` into a reused buffer covering only the box of rows and columns the sprites
+reach (366 x 366 pixels of a 640x480 frame at rest), and that box alone is added
+to a copy of the background with saturating ``cv2.add``; an undeformed sensor's frame is a
+copy of the reference.
 
 Geometry: pixel ``(col, row) = centre + scale * (u, v)``, where ``(u, v)`` are the
 normalised image coordinates of :mod:`tactile_lfd.tactile.layout` (sensor x -> right,
@@ -122,12 +123,11 @@ class PinRenderer:
             cfg.pin_radius * self._window, cfg.blur_sigma * self._window
         )  # (SUBPIXEL**2, K), (K, 2)
         self._sprites = sprites.astype(np.float32)
-        self._offsets = offsets[:, 1] * self.width + offsets[:, 0]  # (K,) flat
+        self._offsets = offsets.T  # (2, K): (col, row) from the anchor
         # Anchors stay where every sprite pixel lies inside the frame.
         self._low = -offsets.min(axis=0)[:, None]  # (2, 1): (col, row)
         self._high = (np.array([self.width - 1, self.height - 1]) - offsets.max(axis=0))[:, None]
-        self._rows_above = int(self._low[1, 0])  # sprite rows above / below the anchor
-        self._rows_below = int(offsets[:, 1].max())
+        self._span = offsets.max(axis=0) + 1  # (2,): the sprite's last (col, row) offset + 1
         self._light = np.empty(self.height * self.width, dtype=np.float32)  # render's scratch
         self._background = self._draw_background(cfg, rng)
         self._reference = self._draw(self.pin_pixels(np.zeros((self.num_pins, 2))))
@@ -185,19 +185,19 @@ class PinRenderer:
         brightness = (self._brightness * vignetted).astype(np.float32)  # (P,)
         fine = np.floor(centres.T * SUBPIXEL).astype(np.intp)  # (2, P): (col, row)
         pixel, phase = np.divmod(fine, SUBPIXEL)
-        col, row = np.minimum(np.maximum(pixel, self._low), self._high)  # anchors, (P,) each
-        # Light only falls on the band of rows the sprites reach: accumulate it there.
-        top = int(row.min()) - self._rows_above
-        bottom = int(row.max()) + self._rows_below + 1
-        index = ((row - top) * self.width + col)[:, None] + self._offsets  # (P, K) in the band
+        anchors = np.minimum(np.maximum(pixel, self._low), self._high)  # (2, P): (col, row)
+        # Light only falls in the box the sprites reach: accumulate it there.
+        left, top = anchors.min(axis=1) - self._low[:, 0]  # the box's first column and row
+        width, height = anchors.max(axis=1) + self._span - (left, top)  # the box's size
+        col, row = anchors[0] - left, anchors[1] - top  # the anchors in the box
+        index = (row * width + col)[:, None] + (self._offsets[1] * width + self._offsets[0])
         weight = self._sprites[phase[1] * SUBPIXEL + phase[0]]  # (P, K)
         weight *= brightness[:, None]
-        light = self._light[: (bottom - top) * self.width]
+        light = self._light[: height * width]
         light.fill(0.0)
         np.add.at(light, index.ravel(), weight.ravel())
-        pins = cv2.convertScaleAbs(light.reshape(-1, self.width))  # (rows, W) uint8, saturating
-        frame = np.empty_like(self._background)
-        frame[:top], frame[bottom:] = self._background[:top], self._background[bottom:]
-        band = frame[top:bottom]  # contiguous, so OpenCV writes into it
-        cv2.add(self._background[top:bottom], cv2.cvtColor(pins, cv2.COLOR_GRAY2RGB), dst=band)
+        pins = cv2.convertScaleAbs(light.reshape(height, width))  # uint8, saturating
+        frame = self._background.copy()
+        box = frame[top : top + height, left : left + width]
+        cv2.add(box, cv2.cvtColor(pins, cv2.COLOR_GRAY2RGB), dst=box)
         return frame
