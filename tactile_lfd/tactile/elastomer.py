@@ -1,15 +1,18 @@
 """Elastomer model: taxel state -> lateral pin displacement in the camera image.
 
-Two effects, each a precomputed linear map on the ``P`` pins (a couple of matmuls a frame;
-the maps are built once per layout and skin and shared by the sensors that have them, and
-the contact weight of the shear term is kept while the set of touching pins stays the same):
+Two effects, each a precomputed linear map on the ``P`` pins, applied to the touching pins
+only (a few dozen of 330): a frame sums the maps' rows of those pins instead of taking a
+full matrix-vector product, which rounds the displacements differently, by about 1e-16
+image units (no frame rendered from them changed in the benchmark's episodes, see
+docs/BENCHMARKS.md). The maps are built once per layout and skin and shared by the sensors
+that have them:
 
 * **Indentation** (the Poisson/Laplacian picture of optical tactile sensors): the skin
   displaced by an indentation flows sideways, so pins move down the slope of the smoothed
   depth field, away from the indentation, and far pins barely move:
   ``u = indentation_gain * spread_sigma * -grad(G * depth)``, with ``G`` a Gaussian of width
   ``spread_sigma``. Its gradient is taken analytically, so the whole term is one
-  ``(2P, P)`` matrix.
+  ``(P, 2P)`` matrix (row ``j``: the displacements a unit depth at pin ``j`` causes).
 * **Shear drag**: the skin in contact sticks to the object, so pins in the contact region
   shift with the tangential force: ``u = w * L tanh(shear_gain |F| / L) F / |F|``, where the
   contact weight ``w in [0, 1]`` is the fraction of touching pins around each pin (Gaussian
@@ -44,12 +47,12 @@ def _linear_maps(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The elastomer's two maps, built once for every sensor of the same layout and skin.
 
-    The sensors of one scene (the two fingertips) share them, so a control step reads one
-    copy of these 2.6 MB (330 pins) instead of two.
+    Row ``j`` of each is what pin ``j`` contributes to every pin: its depth's (per metre)
+    to the displacements, its contact to the contact weights.
 
     Returns:
-        The indentation map ``(2P, P)`` (depths -> displacements in image units, rows
-        ``du_0, dv_0, du_1 ...``) and the contact share ``(P, P)`` (rows sum to 1), read-only.
+        The indentation map ``(P, 2P)`` (columns ``du_0, dv_0, du_1 ...``, image units per
+        metre) and the contact share ``(P, P)`` (columns sum to 1), read-only.
     """
     arc = layout.radius * layout.max_polar_angle  # metres per image unit
     flat = layout.image_coords * arc  # (P, 2) metres on the flattened skin
@@ -62,13 +65,14 @@ def _linear_maps(
     density = area / (2.0 * np.pi * sigma**2) * _gaussian(sq_dist, sigma)  # (P, P)
     downhill = offsets / sigma**2 * density[:, :, None]  # (P, P, 2)
     gain = indentation_gain * sigma / arc
-    indentation = gain * downhill.transpose(0, 2, 1).reshape(2 * layout.num_pins, -1)
+    indentation = gain * downhill.transpose(1, 0, 2).reshape(layout.num_pins, -1)
 
     neighbours = _gaussian(sq_dist, shear_sigma)
-    contact_share = neighbours / neighbours.sum(axis=1, keepdims=True)  # (P, P)
-    for matrix in (indentation, contact_share):
+    contact_share = (neighbours / neighbours.sum(axis=1, keepdims=True)).T  # (P, P)
+    maps = np.ascontiguousarray(indentation), np.ascontiguousarray(contact_share)
+    for matrix in maps:
         matrix.flags.writeable = False
-    return indentation, contact_share
+    return maps
 
 
 class Elastomer:
@@ -94,9 +98,7 @@ class Elastomer:
         self._arc = layout.radius * layout.max_polar_angle  # metres per image unit
         self._indentation, self._contact_share = _linear_maps(
             layout, cfg.spread_sigma, cfg.indentation_gain, cfg.shear_sigma
-        )  # (2P, P), (P, P)
-        # the pins in contact (P,) of the last frame with shear, and their weight (P,)
-        self._contact = self._contact_weight = np.empty(0)
+        )  # (P, 2P), (P, P)
         self._shear_gain = cfg.shear_gain
         self._max_shear = cfg.max_shear_displacement
 
@@ -113,15 +115,14 @@ class Elastomer:
         depth = np.asarray(state.depth, dtype=float)
         if depth.shape != (self.num_pins,):
             raise ValueError(f"depth must have shape ({self.num_pins},), got {depth.shape}")
-        if not depth.any():  # no pin touches: nothing moves (the matrices give zeros too)
+        touching = np.flatnonzero(depth)
+        if touching.size == 0:  # no pin touches: nothing moves
             return np.zeros((self.num_pins, 2))
-        moved = (self._indentation @ depth).reshape(self.num_pins, 2)
+        moved = (depth[touching] @ self._indentation[touching]).reshape(self.num_pins, 2)
         drag = self._shear_gain * np.asarray(state.shear, dtype=float)
         stretch = float(np.hypot(*drag))
         if stretch > 0.0:
             drag *= self._max_shear * np.tanh(stretch / self._max_shear) / stretch
-            contact = depth > 0.0
-            if not np.array_equal(contact, self._contact):  # else the same weight again
-                self._contact, self._contact_weight = contact, self._contact_share @ contact
-            moved += self._contact_weight[:, None] * (drag / self._arc)
+            weight = self._contact_share[np.flatnonzero(depth > 0.0)].sum(axis=0)  # (P,)
+            moved += weight[:, None] * (drag / self._arc)
         return moved
