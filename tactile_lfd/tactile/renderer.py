@@ -33,7 +33,8 @@ from tactile_lfd.tactile.checks import require
 from tactile_lfd.tactile.layout import PinLayout
 from tactile_lfd.tactile.schema import TactipConfig
 
-SUBPIXEL = 8  # sub-pixel phases per axis of the sprite bank
+SUBPIXEL_BITS = 3
+SUBPIXEL = 1 << SUBPIXEL_BITS  # sub-pixel phases per axis of the sprite bank
 HOUSING_DIMMING = 0.3  # housing brightness outside the window, relative to the background
 _erfc = np.vectorize(math.erfc, otypes=[float])
 
@@ -184,7 +185,7 @@ class PinRenderer:
         vignetted = 1.0 - self._vignetting * np.minimum(self._radial(centres), 1.0)
         brightness = (self._brightness * vignetted).astype(np.float32)  # (P,)
         fine = np.floor(centres.T * SUBPIXEL).astype(np.intp)  # (2, P): (col, row)
-        pixel, phase = np.divmod(fine, SUBPIXEL)
+        pixel, phase = fine >> SUBPIXEL_BITS, fine & (SUBPIXEL - 1)  # divmod, cheaper
         anchors = np.minimum(np.maximum(pixel, self._low), self._high)  # (2, P): (col, row)
         # Light only falls in the box the sprites reach: accumulate it there.
         left, top = anchors.min(axis=1) - self._low[:, 0]  # the box's first column and row
