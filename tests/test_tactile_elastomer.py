@@ -128,6 +128,32 @@ def test_shear_drag_saturates(tactip):
     assert drags[0] < drags[1] < drags[2] <= CFG.max_shear_displacement / arc
 
 
+def _full_products(elastomer, state):
+    """The displacement with both maps applied to all pins (full matrix-vector products)."""
+    indentation, share = elastomer._indentation, elastomer._contact_share  # row j: pin j's
+    moved = (indentation.T @ state.depth).reshape(-1, 2)
+    drag = CFG.shear_gain * state.shear
+    stretch = np.hypot(*drag)
+    limit = CFG.max_shear_displacement
+    drag *= limit * np.tanh(stretch / limit) / stretch
+    arc = CFG.radius * np.deg2rad(CFG.max_polar_angle_deg)  # metres per image unit
+    return moved + (share.T @ (state.depth > 0))[:, None] * (drag / arc)
+
+
+@pytest.mark.parametrize(
+    ("depth", "slide"), [(0.001, (0.01, 0.0)), (0.002, (0.0, -0.01)), (0.003, (0.007, 0.007))]
+)
+def test_touching_pins_give_the_full_products_and_the_same_frame(tactip, plate_rig, depth, slide):
+    """Summing the maps' rows of the touching pins only changes the rounding (~1e-16), and
+    renders the same 640x480 frame as the full products."""
+    state = _pressed(tactip, plate_rig, depth, slide_velocity=slide)
+    assert 0 < np.count_nonzero(state.depth) < 100 and np.any(state.shear != 0)
+    moved, full = tactip.displacement(state), _full_products(tactip.elastomer, state)
+    np.testing.assert_allclose(moved, full, rtol=0, atol=1e-15)
+    camera = TacTip(replace(CFG, width=640, height=480), PREFIX).renderer
+    np.testing.assert_array_equal(camera.render(moved), camera.render(full))
+
+
 @pytest.mark.parametrize("key", ["spread_sigma", "shear_sigma", "max_shear_displacement"])
 def test_bad_length_is_named(key):
     with pytest.raises(ValueError, match=f"tactile.{key}"):
