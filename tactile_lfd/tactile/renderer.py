@@ -11,9 +11,11 @@ so a frame is a deterministic function of the displacement and an undeformed sen
 Speed: the background (window, vignetting, noise) is precomputed; pins are splatted in
 float32 from a bank of pre-blurred sprites at ``SUBPIXEL x SUBPIXEL`` sub-pixel phases with
 one ``np.add.at`` into a reused buffer covering only the box of rows and columns the sprites
-reach (366 x 366 pixels of a 640x480 frame at rest), and that box alone is added
-to a copy of the background with saturating ``cv2.add``; an undeformed sensor's frame is a
-copy of the reference.
+reach (366 x 366 pixels of a 640x480 frame at rest), and that box alone is added to a copy
+of the background with saturating ``cv2.add``; an undeformed sensor's frame is a copy of
+the reference. The splat's indices (a megabyte at 640x480) are kept between frames and
+redrawn only for the pins whose anchor pixel moved, all of them when the box changed; a
+frame still depends only on its displacement.
 
 Geometry: pixel ``(col, row) = centre + scale * (u, v)``, where ``(u, v)`` are the
 normalised image coordinates of :mod:`tactile_lfd.tactile.layout` (sensor x -> right,
@@ -101,8 +103,8 @@ class PinRenderer:
     Raises:
         ValueError: A parameter is out of range (the message names the key).
 
-    :meth:`render` reuses a scratch buffer, so one renderer must not render in two threads
-    at once.
+    :meth:`render` reuses a scratch buffer and the splat's indices of the frame before, so
+    one renderer must not render in two threads at once.
     """
 
     def __init__(self, layout: PinLayout, cfg: TactipConfig) -> None:
@@ -130,6 +132,12 @@ class PinRenderer:
         self._high = (np.array([self.width - 1, self.height - 1]) - offsets.max(axis=0))[:, None]
         self._span = offsets.max(axis=0) + 1  # (2,): the sprite's last (col, row) offset + 1
         self._light = np.empty(self.height * self.width, dtype=np.float32)  # render's scratch
+        # kept from the frame before (see _splat_index): the lit box (left, top, width), the
+        # sprite's offsets in it (K,), the pins' anchors in it (P,), the splat's indices (P, K)
+        self._box: tuple[int, int, int] | None = None
+        self._box_offsets = np.empty(offsets.shape[0], dtype=np.intp)
+        self._anchor = np.empty(self.num_pins, dtype=np.intp)
+        self._index = np.empty((self.num_pins, offsets.shape[0]), dtype=np.intp)
         self._background = self._draw_background(cfg, rng)
         self._reference = self._draw(self.pin_pixels(np.zeros((self.num_pins, 2))))
         self._reference.flags.writeable = False
@@ -180,6 +188,32 @@ class PinRenderer:
             return self._reference.copy()
         return self._draw(centres)
 
+    def _splat_index(self, anchors: np.ndarray) -> tuple[int, int, int, int]:
+        """Set the splat's flat indices in the box the sprites reach, ``(P, K)``.
+
+        Light only falls in that box, so it is accumulated there. A pin's indices are kept
+        from the frame before unless the box or the pin's anchor changed (a few dozen of
+        330 pins in contact, the box a few times an episode).
+
+        Args:
+            anchors: ``(2, P)`` the pins' anchor pixels ``(col, row)``.
+
+        Returns:
+            The box's first column and row, its width and height.
+        """
+        left, top = (int(v) for v in anchors.min(axis=1) - self._low[:, 0])
+        width, height = (int(v) for v in anchors.max(axis=1) + self._span - (left, top))
+        anchor = (anchors[1] - top) * width + (anchors[0] - left)  # (P,) in the box
+        if self._box != (left, top, width):  # every pin's indices
+            self._box = (left, top, width)
+            self._box_offsets = self._offsets[1] * width + self._offsets[0]  # (K,)
+            np.add(anchor[:, None], self._box_offsets, out=self._index)
+        else:  # the moved pins'
+            moved = np.flatnonzero(anchor != self._anchor)
+            self._index[moved] = anchor[moved, None] + self._box_offsets
+        self._anchor = anchor
+        return left, top, width, height
+
     def _draw(self, centres: np.ndarray) -> np.ndarray:
         """The frame of pins at ``centres`` ``(P, 2)`` pixels (:meth:`render` at rest too)."""
         vignetted = 1.0 - self._vignetting * np.minimum(self._radial(centres), 1.0)
@@ -187,16 +221,12 @@ class PinRenderer:
         fine = np.floor(centres.T * SUBPIXEL).astype(np.intp)  # (2, P): (col, row)
         pixel, phase = fine >> SUBPIXEL_BITS, fine & (SUBPIXEL - 1)  # divmod, cheaper
         anchors = np.minimum(np.maximum(pixel, self._low), self._high)  # (2, P): (col, row)
-        # Light only falls in the box the sprites reach: accumulate it there.
-        left, top = anchors.min(axis=1) - self._low[:, 0]  # the box's first column and row
-        width, height = anchors.max(axis=1) + self._span - (left, top)  # the box's size
-        col, row = anchors[0] - left, anchors[1] - top  # the anchors in the box
-        index = (row * width + col)[:, None] + (self._offsets[1] * width + self._offsets[0])
+        left, top, width, height = self._splat_index(anchors)
         weight = self._sprites[phase[1] * SUBPIXEL + phase[0]]  # (P, K)
         weight *= brightness[:, None]
         light = self._light[: height * width]
         light.fill(0.0)
-        np.add.at(light, index.ravel(), weight.ravel())
+        np.add.at(light, self._index.ravel(), weight.ravel())
         pins = cv2.convertScaleAbs(light.reshape(height, width))  # uint8, saturating
         frame = self._background.copy()
         box = frame[top : top + height, left : left + width]
