@@ -1,9 +1,9 @@
 """Tactile frames stored as the sensor state that re-renders them (``data.frames=state``).
 
 A simulated TacTip's frame is a deterministic function of its taxel state
-(:class:`~tactile_lfd.tactile.state.TaxelState`: depth ``(P,)`` and shear ``(2,)``; the
-elastomer and the camera hold no state between frames) and of the sensor's config (which
-seeds its noise and pin brightness). So a simulated episode may store, per frame, the
+(:class:`~tactile_lfd.tactile.state.TaxelState`: depth ``(P,)`` and shear ``(2,)``; what the
+camera keeps between frames saves work and changes no frame) and of the sensor's config
+(which seeds its noise and pin brightness). So a simulated episode may store, per frame, the
 ``P + 2`` float64 numbers of that state instead of the ``H x W x 3`` pixels, and render the
 frames again when they are read: 2.7 kB a frame before compression (220 B with lzf on
 recorded episodes) instead of 922 kB at 640x480 (docs/DATA.md, "Storing tactile frames").
