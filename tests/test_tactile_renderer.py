@@ -45,6 +45,19 @@ def test_rendering_is_deterministic_given_the_seed(tactip):
     assert not np.array_equal(frame, other_seed.renderer.render(displacement))
 
 
+def test_a_frame_does_not_depend_on_the_frames_before(tactip):
+    """The splat's indices kept between frames (some pins moved, the box changed, back)
+    give each frame exactly as a fresh renderer draws it."""
+    rng = np.random.default_rng(3)
+    small = rng.normal(0.0, 0.002, (330, 2))
+    moved = small.copy()
+    moved[:40] += 0.02  # a few pins move by pixels, the box stays
+    sequence = [small, moved, rng.normal(0.0, 0.2, (330, 2)), small, np.zeros((330, 2)), moved]
+    fresh = [TacTip(CFG, "l_").renderer.render(d) for d in sequence]
+    for displacement, expected in zip(sequence, fresh, strict=True):
+        np.testing.assert_array_equal(tactip.renderer.render(displacement), expected)
+
+
 def test_white_pins_on_black_inside_a_circle(tactip):
     gray = tactip.reference_frame().mean(axis=2)
     rows, cols = np.indices(gray.shape)

@@ -204,14 +204,15 @@ class PinRenderer:
         left, top = (int(v) for v in anchors.min(axis=1) - self._low[:, 0])
         width, height = (int(v) for v in anchors.max(axis=1) + self._span - (left, top))
         anchor = (anchors[1] - top) * width + (anchors[0] - left)  # (P,) in the box
-        if self._box != (left, top, width):  # every pin's indices
-            self._box = (left, top, width)
+        box, kept = (left, top, width), self._box
+        self._box = None  # until the indices are whole again (a render may be interrupted)
+        if box != kept:  # every pin's indices
             self._box_offsets = self._offsets[1] * width + self._offsets[0]  # (K,)
             np.add(anchor[:, None], self._box_offsets, out=self._index)
         else:  # the moved pins'
             moved = np.flatnonzero(anchor != self._anchor)
             self._index[moved] = anchor[moved, None] + self._box_offsets
-        self._anchor = anchor
+        self._anchor, self._box = anchor, box
         return left, top, width, height
 
     def _draw(self, centres: np.ndarray) -> np.ndarray:
