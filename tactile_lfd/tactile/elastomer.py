@@ -3,7 +3,7 @@
 Two effects, each a precomputed linear map on the ``P`` pins, applied to the touching pins
 only (a few dozen of 330): a frame sums the maps' rows of those pins instead of taking a
 full matrix-vector product, which rounds the displacements differently, by about 1e-16
-image units (no frame rendered from them changed in the benchmark's episodes, see
+image units (no frame rendered from them changed in tests/sim_digests.json's episodes, see
 docs/BENCHMARKS.md). The maps are built once per layout and skin and shared by the sensors
 that have them:
 
