@@ -45,6 +45,19 @@ def test_rendering_is_deterministic_given_the_seed(tactip):
     assert not np.array_equal(frame, other_seed.renderer.render(displacement))
 
 
+def test_a_frame_does_not_depend_on_the_frames_before(tactip):
+    """The splat's indices kept between frames (some pins moved, the box changed, back)
+    give each frame exactly as a fresh renderer draws it."""
+    rng = np.random.default_rng(3)
+    small = rng.normal(0.0, 0.002, (330, 2))
+    moved = small.copy()
+    moved[:40] += 0.02  # a few pins move by pixels, the box stays
+    sequence = [small, moved, rng.normal(0.0, 0.2, (330, 2)), small, np.zeros((330, 2)), moved]
+    fresh = [TacTip(CFG, "l_").renderer.render(d) for d in sequence]
+    for displacement, expected in zip(sequence, fresh, strict=True):
+        np.testing.assert_array_equal(tactip.renderer.render(displacement), expected)
+
+
 def test_white_pins_on_black_inside_a_circle(tactip):
     gray = tactip.reference_frame().mean(axis=2)
     rows, cols = np.indices(gray.shape)
@@ -94,7 +107,7 @@ def _dense_render(renderer, displacement):
     fine = np.floor(centres * SUBPIXEL).astype(np.int64)
     col, row = np.clip(fine // SUBPIXEL, renderer._low.T, renderer._high.T).T
     phase = fine % SUBPIXEL
-    index = (row * width + col)[:, None] + renderer._offsets
+    index = (row * width + col)[:, None] + renderer._offsets[1] * width + renderer._offsets[0]
     weight = renderer._sprites[phase[:, 1] * SUBPIXEL + phase[:, 0]] * brightness[:, None]
     light = np.bincount(index.ravel(), weight.ravel().astype(float), minlength=height * width)
     pins = np.clip(np.rint(light.reshape(height, width)), 0, 255)
@@ -103,7 +116,7 @@ def _dense_render(renderer, displacement):
 
 @pytest.mark.parametrize("spread", [0.0, 0.03, 0.5])
 def test_render_matches_a_dense_float64_render_up_to_rounding(tactip, spread):
-    """Accumulating only the lit band, in float32, changes no pixel by more than one level."""
+    """Accumulating only the lit box, in float32, changes no pixel by more than one level."""
     displacement = np.random.default_rng(2).normal(0.0, spread, (330, 2))
     frame = tactip.renderer.render(displacement).astype(int)
     dense = _dense_render(tactip.renderer, displacement).astype(int)

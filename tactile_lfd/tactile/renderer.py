@@ -10,9 +10,12 @@ so a frame is a deterministic function of the displacement and an undeformed sen
 
 Speed: the background (window, vignetting, noise) is precomputed; pins are splatted in
 float32 from a bank of pre-blurred sprites at ``SUBPIXEL x SUBPIXEL`` sub-pixel phases with
-one ``np.add.at`` into a reused buffer covering only the band of rows the sprites reach, and
-that band alone is added to the background with saturating ``cv2.add``; an undeformed
-sensor's frame is a copy of the reference.
+one ``np.add.at`` into a reused buffer covering only the box of rows and columns the sprites
+reach (366 x 366 pixels of a 640x480 frame at rest), and that box alone is added to a copy
+of the background with saturating ``cv2.add``; an undeformed sensor's frame is a copy of
+the reference. The splat's indices (a megabyte at 640x480) are kept between frames and
+redrawn only for the pins whose anchor pixel moved, all of them when the box changed; a
+frame still depends only on its displacement.
 
 Geometry: pixel ``(col, row) = centre + scale * (u, v)``, where ``(u, v)`` are the
 normalised image coordinates of :mod:`tactile_lfd.tactile.layout` (sensor x -> right,
@@ -32,7 +35,8 @@ from tactile_lfd.tactile.checks import require
 from tactile_lfd.tactile.layout import PinLayout
 from tactile_lfd.tactile.schema import TactipConfig
 
-SUBPIXEL = 8  # sub-pixel phases per axis of the sprite bank
+SUBPIXEL_BITS = 3
+SUBPIXEL = 1 << SUBPIXEL_BITS  # sub-pixel phases per axis of the sprite bank
 HOUSING_DIMMING = 0.3  # housing brightness outside the window, relative to the background
 _erfc = np.vectorize(math.erfc, otypes=[float])
 
@@ -99,8 +103,8 @@ class PinRenderer:
     Raises:
         ValueError: A parameter is out of range (the message names the key).
 
-    :meth:`render` reuses a scratch buffer, so one renderer must not render in two threads
-    at once.
+    :meth:`render` reuses a scratch buffer and the splat's indices of the frame before, so
+    one renderer must not render in two threads at once.
     """
 
     def __init__(self, layout: PinLayout, cfg: TactipConfig) -> None:
@@ -122,13 +126,18 @@ class PinRenderer:
             cfg.pin_radius * self._window, cfg.blur_sigma * self._window
         )  # (SUBPIXEL**2, K), (K, 2)
         self._sprites = sprites.astype(np.float32)
-        self._offsets = offsets[:, 1] * self.width + offsets[:, 0]  # (K,) flat
+        self._offsets = offsets.T  # (2, K): (col, row) from the anchor
         # Anchors stay where every sprite pixel lies inside the frame.
         self._low = -offsets.min(axis=0)[:, None]  # (2, 1): (col, row)
         self._high = (np.array([self.width - 1, self.height - 1]) - offsets.max(axis=0))[:, None]
-        self._rows_above = int(self._low[1, 0])  # sprite rows above / below the anchor
-        self._rows_below = int(offsets[:, 1].max())
+        self._span = offsets.max(axis=0) + 1  # (2,): the sprite's last (col, row) offset + 1
         self._light = np.empty(self.height * self.width, dtype=np.float32)  # render's scratch
+        # kept from the frame before (see _splat_index): the lit box (left, top, width), the
+        # sprite's offsets in it (K,), the pins' anchors in it (P,), the splat's indices (P, K)
+        self._box: tuple[int, int, int] | None = None
+        self._box_offsets = np.empty(offsets.shape[0], dtype=np.intp)
+        self._anchor = np.empty(self.num_pins, dtype=np.intp)
+        self._index = np.empty((self.num_pins, offsets.shape[0]), dtype=np.intp)
         self._background = self._draw_background(cfg, rng)
         self._reference = self._draw(self.pin_pixels(np.zeros((self.num_pins, 2))))
         self._reference.flags.writeable = False
@@ -179,25 +188,48 @@ class PinRenderer:
             return self._reference.copy()
         return self._draw(centres)
 
+    def _splat_index(self, anchors: np.ndarray) -> tuple[int, int, int, int]:
+        """Set the splat's flat indices in the box the sprites reach, ``(P, K)``.
+
+        Light only falls in that box, so it is accumulated there. A pin's indices are kept
+        from the frame before unless the box or the pin's anchor changed (a few dozen of
+        330 pins in contact, the box a few times an episode).
+
+        Args:
+            anchors: ``(2, P)`` the pins' anchor pixels ``(col, row)``.
+
+        Returns:
+            The box's first column and row, its width and height.
+        """
+        left, top = (int(v) for v in anchors.min(axis=1) - self._low[:, 0])
+        width, height = (int(v) for v in anchors.max(axis=1) + self._span - (left, top))
+        anchor = (anchors[1] - top) * width + (anchors[0] - left)  # (P,) in the box
+        box, kept = (left, top, width), self._box
+        self._box = None  # until the indices are whole again (a render may be interrupted)
+        if box != kept:  # every pin's indices
+            self._box_offsets = self._offsets[1] * width + self._offsets[0]  # (K,)
+            np.add(anchor[:, None], self._box_offsets, out=self._index)
+        else:  # the moved pins'
+            moved = np.flatnonzero(anchor != self._anchor)
+            self._index[moved] = anchor[moved, None] + self._box_offsets
+        self._anchor, self._box = anchor, box
+        return left, top, width, height
+
     def _draw(self, centres: np.ndarray) -> np.ndarray:
         """The frame of pins at ``centres`` ``(P, 2)`` pixels (:meth:`render` at rest too)."""
         vignetted = 1.0 - self._vignetting * np.minimum(self._radial(centres), 1.0)
         brightness = (self._brightness * vignetted).astype(np.float32)  # (P,)
         fine = np.floor(centres.T * SUBPIXEL).astype(np.intp)  # (2, P): (col, row)
-        pixel, phase = np.divmod(fine, SUBPIXEL)
-        col, row = np.minimum(np.maximum(pixel, self._low), self._high)  # anchors, (P,) each
-        # Light only falls on the band of rows the sprites reach: accumulate it there.
-        top = int(row.min()) - self._rows_above
-        bottom = int(row.max()) + self._rows_below + 1
-        index = ((row - top) * self.width + col)[:, None] + self._offsets  # (P, K) in the band
+        pixel, phase = fine >> SUBPIXEL_BITS, fine & (SUBPIXEL - 1)  # divmod, cheaper
+        anchors = np.minimum(np.maximum(pixel, self._low), self._high)  # (2, P): (col, row)
+        left, top, width, height = self._splat_index(anchors)
         weight = self._sprites[phase[1] * SUBPIXEL + phase[0]]  # (P, K)
         weight *= brightness[:, None]
-        light = self._light[: (bottom - top) * self.width]
+        light = self._light[: height * width]
         light.fill(0.0)
-        np.add.at(light, index.ravel(), weight.ravel())
-        pins = cv2.convertScaleAbs(light.reshape(-1, self.width))  # (rows, W) uint8, saturating
-        frame = np.empty_like(self._background)
-        frame[:top], frame[bottom:] = self._background[:top], self._background[bottom:]
-        band = frame[top:bottom]  # contiguous, so OpenCV writes into it
-        cv2.add(self._background[top:bottom], cv2.cvtColor(pins, cv2.COLOR_GRAY2RGB), dst=band)
+        np.add.at(light, self._index.ravel(), weight.ravel())
+        pins = cv2.convertScaleAbs(light.reshape(height, width))  # uint8, saturating
+        frame = self._background.copy()
+        box = frame[top : top + height, left : left + width]
+        cv2.add(box, cv2.cvtColor(pins, cv2.COLOR_GRAY2RGB), dst=box)
         return frame
