@@ -30,7 +30,7 @@ template: |
 
   == Config groups (group=option; default first) ==
     task            pinch_grasp, pinch_grasp_disturbance, pinch_grasp_regrasp
-    task/uncertainty none, rig (the rig's per-episode errors)
+    task/uncertainty rig, none (the rig's per-episode errors; none: the nominal rig)
     tactile         tactip
     robot           floating, panda (two Franka Panda arms, Cartesian impedance)
     data            sim, recorded, lerobot (data.repo=PATH: a LeRobot v3 dataset)
