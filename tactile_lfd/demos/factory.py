@@ -8,6 +8,8 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from tactile_lfd.demos.base import Demonstrator
+from tactile_lfd.demos.schema import ScriptedConfig
+from tactile_lfd.sim.schema import ArmConfig
 from tactile_lfd.structured import to_dataclass
 from tactile_lfd.tactile.schema import TactipConfig
 
@@ -22,8 +24,11 @@ def build_demonstrator(node: Any, cfg: DictConfig, **overrides: Any) -> Demonstr
 
     Args:
         node: A ``demonstrator`` option (``cfg.demonstrator``, ``cfg.collect.explorer``).
-        cfg: The composed config (``tactile`` and ``task`` are used).
+        cfg: The composed config (``tactile`` and ``task`` are used; the scripted expert is
+            also told ``robot.arm`` when the tips ride on arms).
         **overrides: Extra constructor arguments, e.g. ``episode=`` for a replay.
     """
     tactile = to_dataclass(cfg.tactile, TactipConfig)
+    if node.get("_target_") == ScriptedConfig._target_ and cfg.robot.get("arm") is not None:
+        overrides.setdefault("arm", to_dataclass(cfg.robot.arm, ArmConfig))
     return instantiate(node, tactile=tactile, control_dt=control_dt(cfg), **overrides)

@@ -46,6 +46,7 @@ from tactile_lfd.demos.pose import SIDES, GraspCommand, rotate, side_poses
 from tactile_lfd.demos.schema import ScriptedParams
 from tactile_lfd.demos.variability import ExecutionNoise, Variability
 from tactile_lfd.sim.rotations import quat_multiply, quat_to_rotvec, rotvec_to_quat
+from tactile_lfd.sim.schema import ArmConfig
 from tactile_lfd.structured import to_dataclass
 
 HOVER = 0.006  # height above the desk contact at the end of the approach (m)
@@ -60,6 +61,13 @@ DESK_TOUCH_OFFSET = 1.45e-3
 """How far above the command at which the desk was felt the nominal press lies (m):
 calibrated once on the nominal task (a 1 mm press reads no depth; the estimate crosses
 :data:`DESK_TOUCH_DEPTH` about 0.8 mm deeper at the search speed)."""
+ARM_DESK_FORCE = 6.0
+"""On an arm (``arm`` given): the push (N) at which a lowering tip has found the desk, read
+from its deflection ``K (z - z_command)`` (a Franka's external-force estimate). The housing's
+rim meets the desk together with the skin's rim and takes the load, so the skin shows too
+little to tell (the floating rig's stiff weld shows it by pressing the housing 1.3 mm in);
+the free lag of the search, ``D v / K``, is about 2 N, tremor included up to 4 N at 2000 N/m.
+The nominal press is then commanded where the tip felt the desk."""
 
 
 class Phase(str, enum.Enum):
@@ -114,6 +122,10 @@ class ScriptedDemonstrator:
             operator knows the sensors).
         control_dt: Control period, seconds.
         params: The technique; defaults if ``None``.
+        arm: The arms' settings (``robot.arm``) when the tips ride on compliant arms
+            (``robot=panda``), ``None`` on the floating rig: the operator knows the arm's
+            stiffness, finds the desk by the arm's deflection (:data:`ARM_DESK_FORCE`) and
+            rolls with the housing kept on the desk (:meth:`_clearance`).
 
     Attributes:
         label: ``(12,)`` the last command meant, before execution noise (``None`` before the
@@ -127,8 +139,11 @@ class ScriptedDemonstrator:
         tactile: Any,
         control_dt: float,
         params: ScriptedParams | Mapping[str, Any] | None = None,
+        arm: ArmConfig | None = None,
     ):
         self.params = to_dataclass(params, ScriptedParams)
+        self.stiffness = None if arm is None else float(arm.translational_stiffness)
+        self.housing_length = float(tactile.housing_length)
         self.tip_radius = float(tactile.radius)
         self.window_fraction = float(tactile.window_fraction)
         self.dt = control_dt
@@ -235,10 +250,19 @@ class ScriptedDemonstrator:
         if self._done():
             self._start_lower()
 
-    def _lower(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
+    def _lower(
+        self, contacts: dict[str, Contact], positions: np.ndarray, quats: np.ndarray
+    ) -> None:
         self._follow_plan()
         searching = any(desk is None for desk in self._desk.values())
-        if searching:
+        if searching and self.stiffness is not None:
+            for i, side in enumerate(SIDES):
+                push = self.stiffness * (positions[i, 2] - self._cmd.z - self._z_offsets[side])
+                if self._felt_at[side] is None and push > ARM_DESK_FORCE:
+                    self._felt_at[side] = positions[i, 2] - self._z_offsets[side]
+                if self._felt_at[side] is not None:
+                    self._z_offsets[side] = self._felt_at[side] - self._cmd.z
+        elif searching:
             for side in SIDES:
                 depth = contacts[side].depth
                 if self._felt_at[side] is None and depth > DESK_TOUCH_DEPTH:
@@ -250,7 +274,8 @@ class ScriptedDemonstrator:
         if searching and (all(z is not None for z in self._felt_at.values()) or self._done()):
             for side in SIDES:
                 felt = self._felt_at[side] if self._felt_at[side] is not None else self._cmd.z
-                self._desk[side] = felt + DESK_TOUCH_OFFSET - self._desk_z()
+                offset = DESK_TOUCH_OFFSET if self.stiffness is None else 0.0
+                self._desk[side] = felt + offset - self._desk_z()
             self._z_offsets = dict(self._desk)
             self._cmd = replace(self._cmd, z=self._desk_z())
             self._duration = 0.0
@@ -286,10 +311,12 @@ class ScriptedDemonstrator:
         if self._done() or (settled and self._time > 0.25):
             self.radius_estimate = self._estimate_radius(contacts, positions)
             start = self._cmd
+            rise = 0.0 if self.stiffness is None else self._clearance(p.roll)
             end = replace(
                 start,
                 left=start.left - p.roll_close,
                 right=start.right - p.roll_close,
+                z=start.z + rise,
                 roll=p.roll,
             )
             self._plan(start, end)
@@ -363,6 +390,18 @@ class ScriptedDemonstrator:
         self._enter(Phase.OPEN, self._vary.duration(p.open_time))
 
     # --- control laws -------------------------------------------------------------------
+
+    def _clearance(self, roll: float) -> float:
+        """How far a tip turned by ``roll`` rises to keep its housing's rim on the desk (m).
+
+        The housing, a cylinder of the tip's radius ``r`` and length ``L`` behind the dome's
+        centre, lies on the desk; turning the tip about the centre by ``roll`` lowers its
+        rear rim by ``L sin(roll) - r (1 - cos(roll))``. On an arm the roll rises by as
+        much (:meth:`_squeeze`): the housing would otherwise lever the compliant arm up and
+        back off the object about that rim (the floating rig's stiff weld holds the tip
+        down instead and presses the rim into the desk).
+        """
+        return self.housing_length * np.sin(roll) - self.tip_radius * (1.0 - np.cos(roll))
 
     def _desk_z(self) -> float:
         return self.tip_radius - self.params.desk_press
