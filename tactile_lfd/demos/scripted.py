@@ -311,12 +311,11 @@ class ScriptedDemonstrator:
         if self._done() or (settled and self._time > 0.25):
             self.radius_estimate = self._estimate_radius(contacts, positions)
             start = self._cmd
-            rise = 0.0 if self.stiffness is None else self._clearance(p.roll)
             end = replace(
                 start,
                 left=start.left - p.roll_close,
                 right=start.right - p.roll_close,
-                z=start.z + rise,
+                z=start.z + self._rise(),
                 roll=p.roll,
             )
             self._plan(start, end)
@@ -327,8 +326,9 @@ class ScriptedDemonstrator:
         if self._done():
             p = self.params
             hold = self.tip_radius + (self.radius_estimate or 0.0) - p.hold_squeeze
-            start = self._cmd
-            self._plan(start, replace(start, left=hold, right=hold, z=start.z + p.lift))
+            start = self._cmd  # the roll's rise is part of the lift
+            lift = p.lift - self._rise()
+            self._plan(start, replace(start, left=hold, right=hold, z=start.z + lift))
             self._enter(Phase.LIFT, self._vary.duration(p.lift_time))
 
     def _lift(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
@@ -368,6 +368,11 @@ class ScriptedDemonstrator:
     def _start_lower(self) -> None:
         start = self._cmd
         if all(desk is not None for desk in self._desk.values()):  # felt before: go there
+            if self.stiffness is not None and start.z > self._desk_z() + 2 * HOVER:
+                # an arm dropped fast onto the desk overshoots into it: stop above it first
+                self._plan(start, replace(start, z=self._desk_z() + HOVER))
+                self._enter(Phase.APPROACH, self._vary.duration(self.params.approach_time))
+                return
             self._plan(start, replace(start, z=self._desk_z()))
             self._enter(Phase.LOWER, self._vary.duration(self.params.lower_time))
             return
@@ -391,16 +396,19 @@ class ScriptedDemonstrator:
 
     # --- control laws -------------------------------------------------------------------
 
-    def _clearance(self, roll: float) -> float:
-        """How far a tip turned by ``roll`` rises to keep its housing's rim on the desk (m).
+    def _rise(self) -> float:
+        """How far the tips rise in the roll (m): on an arm, to keep the housings on the desk.
 
         The housing, a cylinder of the tip's radius ``r`` and length ``L`` behind the dome's
         centre, lies on the desk; turning the tip about the centre by ``roll`` lowers its
         rear rim by ``L sin(roll) - r (1 - cos(roll))``. On an arm the roll rises by as
-        much (:meth:`_squeeze`): the housing would otherwise lever the compliant arm up and
-        back off the object about that rim (the floating rig's stiff weld holds the tip
-        down instead and presses the rim into the desk).
+        much: the housing would otherwise lever the compliant arm up and back off the
+        object about that rim. The floating rig's stiff weld holds the tip down instead
+        and presses the rim into the desk (zero: its roll stays at the desk).
         """
+        if self.stiffness is None:
+            return 0.0
+        roll = self.params.roll
         return self.housing_length * np.sin(roll) - self.tip_radius * (1.0 - np.cos(roll))
 
     def _desk_z(self) -> float:
