@@ -61,6 +61,18 @@ def test_regrasps_after_a_knock_off(compose_cfg):
     assert run_episode(compose_cfg(*SMALL), "regrasp", 1) == "success"
 
 
+@pytest.mark.parametrize(("trial", "uncertainty"), [("initial_pose", "rig"), ("regrasp", "none")])
+def test_grasps_and_regrasps_on_the_panda_arms(compose_cfg, trial, uncertainty):
+    """On the compliant arms: the desk found by deflection, the roll and the re-lowering."""
+    cfg = compose_cfg(*SMALL, "robot=panda", f"task/uncertainty={uncertainty}",
+                      "demonstrator.params.desk_search=true",
+                      "demonstrator.params.touch_depth=4.5e-4")
+    expert = build_demonstrator(cfg.demonstrator, cfg)
+    assert expert.stiffness == cfg.robot.arm.translational_stiffness
+    assert build_demonstrator(cfg.demonstrator, compose_cfg(*SMALL)).stiffness is None
+    assert run_episode(cfg, trial, 1) == "success"
+
+
 def test_turns_to_the_contact_patch_of_a_misjudged_yaw(compose_cfg):
     """With the eye 15 degrees off, the tips turn to the object's yaw while squeezing."""
     cfg = compose_cfg(*SMALL, "task.time_limit=3.5", "demonstrator.params.sight=true")

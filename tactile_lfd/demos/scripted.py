@@ -162,6 +162,7 @@ class ScriptedDemonstrator:
         self._noise = ExecutionNoise(p.execution_noise, np.random.default_rng([seed, 1]), self.dt)
         self.label = None
         self._anchored = False
+        self._risen = 0.0  # how far the roll has raised the tips (m)
         self._estimators = {
             side: ContactEstimator(
                 observation[f"tactile_{side}"], self.window_fraction, p.depth_per_intensity
@@ -230,9 +231,6 @@ class ScriptedDemonstrator:
         cmd = replace(self._cmd, yaw=float(np.arctan2(along[1], along[0])))
         axis = cmd.closing_axis[:2]
         centre = positions[0, :2] + np.dot(self._cmd.centre - positions[0, :2], axis) * axis
-        yawed = quat_multiply(rotvec_to_quat(np.array([0.0, 0.0, cmd.yaw]))[None],
-                              self._home_quats)
-        turns = quat_to_rotvec(quat_multiply(quats, yawed * np.array([1.0, -1.0, -1.0, -1.0])))
         self._cmd = replace(
             cmd,
             centre=centre,
@@ -240,8 +238,15 @@ class ScriptedDemonstrator:
             right=float(np.dot(positions[1, :2] - centre, axis)),
             z=float(np.mean([positions[0, 2] - self._z_offsets["left"],
                              positions[1, 2] - self._z_offsets["right"]])),
-            roll=float(np.mean([-turns[0] @ cmd.grasp_axis, turns[1] @ cmd.grasp_axis])),
+            roll=self._turn(quats, cmd),
         )
+
+    def _turn(self, quats: np.ndarray, cmd: GraspCommand) -> float:
+        """The tips' opposite turn about ``cmd``'s grasp axis, from orientations ``(2, 4)``."""
+        yawed = quat_multiply(rotvec_to_quat(np.array([0.0, 0.0, cmd.yaw]))[None],
+                              self._home_quats)
+        turns = quat_to_rotvec(quat_multiply(quats, yawed * np.array([1.0, -1.0, -1.0, -1.0])))
+        return float(np.mean([-turns[0] @ cmd.grasp_axis, turns[1] @ cmd.grasp_axis]))
 
     # --- phases -------------------------------------------------------------------------
 
@@ -283,10 +288,10 @@ class ScriptedDemonstrator:
             self._touched = dict.fromkeys(SIDES, False)
             self._enter(Phase.CLOSE, np.inf)
 
-    def _close(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
+    def _close(self, contacts: dict[str, Contact], positions: np.ndarray, *_: np.ndarray) -> None:
         p = self.params
         speed = p.close_speed * self._vary.tempo
-        closed = self._cmd.left + self._cmd.right <= p.min_gap
+        closed = self._gap(positions) <= p.min_gap
         for side in SIDES:
             if contacts[side].touching(p.touch_depth):
                 self._touched[side] = True
@@ -315,20 +320,36 @@ class ScriptedDemonstrator:
                 start,
                 left=start.left - p.roll_close,
                 right=start.right - p.roll_close,
-                z=start.z + self._rise(),
                 roll=p.roll,
             )
+            self._risen = 0.0
             self._plan(start, end)
             self._enter(Phase.ROLL, self._vary.duration(p.roll_time))
 
-    def _roll(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
+    def _roll(self, contacts: dict[str, Contact], positions: np.ndarray, quats: np.ndarray) -> None:
+        if self.stiffness is not None:  # on an arm: the rise follows the tips' measured turn
+            self._cmd = replace(self._cmd, z=self._cmd.z - self._risen)
         self._follow_plan(contacts)
+        if self.stiffness is not None:
+            before = self._risen
+            self._risen = self._rise(self._turn(quats, self._cmd))
+            self._cmd = replace(self._cmd, z=self._cmd.z + self._risen)
+            for i, side in enumerate(SIDES):  # keep each contact pressed as the tip rises
+                if contacts[side].touching(self.params.release_depth):
+                    slope = self._slope(contacts[side], quats[i])
+                    self._close_by(side, (self._risen - before) * slope)
         if self._done():
             p = self.params
             hold = self.tip_radius + (self.radius_estimate or 0.0) - p.hold_squeeze
             start = self._cmd  # the roll's rise is part of the lift
-            lift = p.lift - self._rise()
-            self._plan(start, replace(start, left=hold, right=hold, z=start.z + lift))
+            lift = p.lift - self._risen
+            if self.stiffness is None:
+                end = replace(start, left=hold, right=hold, z=start.z + lift)
+            else:  # the tips measured at the pinch, the command through the arm's deflection
+                pushed = self._measured_offsets(positions) - [start.left, start.right]
+                end = replace(start, left=hold - pushed[0], right=hold - pushed[1],
+                              z=start.z + lift)
+            self._plan(start, end)
             self._enter(Phase.LIFT, self._vary.duration(p.lift_time))
 
     def _lift(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
@@ -396,20 +417,52 @@ class ScriptedDemonstrator:
 
     # --- control laws -------------------------------------------------------------------
 
-    def _rise(self) -> float:
-        """How far the tips rise in the roll (m): on an arm, to keep the housings on the desk.
+    def _rise(self, turn: float) -> float:
+        """How far tips turned by ``turn`` (rad) rise to keep their housings on the desk (m).
 
         The housing, a cylinder of the tip's radius ``r`` and length ``L`` behind the dome's
-        centre, lies on the desk; turning the tip about the centre by ``roll`` lowers its
-        rear rim by ``L sin(roll) - r (1 - cos(roll))``. On an arm the roll rises by as
-        much: the housing would otherwise lever the compliant arm up and back off the
-        object about that rim. The floating rig's stiff weld holds the tip down instead
-        and presses the rim into the desk (zero: its roll stays at the desk).
+        centre, lies on the desk; turning the tip about the centre by ``turn`` lowers its
+        rear rim by ``L sin(turn) - r (1 - cos(turn))``. On an arm the roll rises by as
+        much, as far as the tips have turned (they lag the command): the housing would
+        otherwise lever the compliant arm up and back off the object about that rim. The
+        floating rig's stiff weld holds the tip down instead and presses the rim into the
+        desk (its roll stays at the desk).
+        """
+        turn = max(turn, 0.0)
+        return self.housing_length * np.sin(turn) - self.tip_radius * (1.0 - np.cos(turn))
+
+    def _close_by(self, side: str, distance: float) -> None:
+        """Close a tip by ``distance`` (m) on top of its plan."""
+        if not self._anchored:
+            self._offsets[side] += distance
+        self._cmd = self._cmd.with_offset(side, getattr(self._cmd, side) - distance)
+
+    @staticmethod
+    def _slope(contact: Contact, quat: np.ndarray) -> float:
+        """``tan`` of how far below the tip's centre its contact lies (0 to 1).
+
+        A tip rising by ``dz`` moves away from a contact that far below by ``dz`` times
+        it along the closing axis (a slim object is pinched well below the tips' centres).
+        """
+        below = float(np.clip(-rotate(quat, contact.direction())[2], 0.0, np.sqrt(0.5)))
+        return below / np.sqrt(1.0 - below**2)
+
+    def _measured_offsets(self, positions: np.ndarray) -> np.ndarray:
+        """``(2,)`` the tips' measured distances from the grasp centre along the closing axis."""
+        axis, centre = self._cmd.closing_axis[:2], self._cmd.centre
+        return np.array([np.dot(centre - positions[0, :2], axis),
+                         np.dot(positions[1, :2] - centre, axis)])
+
+    def _gap(self, positions: np.ndarray) -> float:
+        """The tips' separation along the closing axis (m): commanded, or measured on an arm.
+
+        An arm's tips lag their commands while they close dragging on the desk (about
+        2.5 mm each, the desk's friction and the damping over the stiffness): a commanded
+        ``min_gap`` leaves them 5 mm wider, apart from the slimmest objects (the marker).
         """
         if self.stiffness is None:
-            return 0.0
-        roll = self.params.roll
-        return self.housing_length * np.sin(roll) - self.tip_radius * (1.0 - np.cos(roll))
+            return self._cmd.left + self._cmd.right
+        return float(np.dot(positions[1] - positions[0], self._cmd.closing_axis))
 
     def _desk_z(self) -> float:
         return self.tip_radius - self.params.desk_press
