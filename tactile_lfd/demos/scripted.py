@@ -123,9 +123,12 @@ class ScriptedDemonstrator:
         control_dt: Control period, seconds.
         params: The technique; defaults if ``None``.
         arm: The arms' settings (``robot.arm``) when the tips ride on compliant arms
-            (``robot=panda``), ``None`` on the floating rig: the operator knows the arm's
-            stiffness, finds the desk by the arm's deflection (:data:`ARM_DESK_FORCE`) and
-            rolls with the housing kept on the desk (:meth:`_clearance`).
+            (``robot=panda``), ``None`` on the floating rig (whose behaviour does not
+            change): the operator knows the arm's stiffness, finds the desk by the arm's
+            deflection (:data:`ARM_DESK_FORCE`), closes to the measured gap
+            (:meth:`_gap`), rolls with the housings kept on the desk (:meth:`_rise`,
+            :meth:`_slope`), lifts through the arm's deflection and, re-lowering after a
+            drop, stops ``HOVER`` above the desk first (``docs/ROBOT.md``).
 
     Attributes:
         label: ``(12,)`` the last command meant, before execution noise (``None`` before the
