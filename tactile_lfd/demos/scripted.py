@@ -46,6 +46,7 @@ from tactile_lfd.demos.pose import SIDES, GraspCommand, rotate, side_poses
 from tactile_lfd.demos.schema import ScriptedParams
 from tactile_lfd.demos.variability import ExecutionNoise, Variability
 from tactile_lfd.sim.rotations import quat_multiply, quat_to_rotvec, rotvec_to_quat
+from tactile_lfd.sim.schema import ArmConfig
 from tactile_lfd.structured import to_dataclass
 
 HOVER = 0.006  # height above the desk contact at the end of the approach (m)
@@ -60,6 +61,13 @@ DESK_TOUCH_OFFSET = 1.45e-3
 """How far above the command at which the desk was felt the nominal press lies (m):
 calibrated once on the nominal task (a 1 mm press reads no depth; the estimate crosses
 :data:`DESK_TOUCH_DEPTH` about 0.8 mm deeper at the search speed)."""
+ARM_DESK_FORCE = 6.0
+"""On an arm (``arm`` given): the push (N) at which a lowering tip has found the desk, read
+from its deflection ``K (z - z_command)`` (a Franka's external-force estimate). The housing's
+rim meets the desk together with the skin's rim and takes the load, so the skin shows too
+little to tell (the floating rig's stiff weld shows it by pressing the housing 1.3 mm in);
+the free lag of the search, ``D v / K``, is about 2 N, tremor included up to 4 N at 2000 N/m.
+The nominal press is then commanded where the tip felt the desk."""
 
 
 class Phase(str, enum.Enum):
@@ -114,6 +122,13 @@ class ScriptedDemonstrator:
             operator knows the sensors).
         control_dt: Control period, seconds.
         params: The technique; defaults if ``None``.
+        arm: The arms' settings (``robot.arm``) when the tips ride on compliant arms
+            (``robot=panda``), ``None`` on the floating rig (whose behaviour does not
+            change): the operator knows the arm's stiffness, finds the desk by the arm's
+            deflection (:data:`ARM_DESK_FORCE`), closes to the measured gap
+            (:meth:`_gap`), rolls with the housings kept on the desk (:meth:`_rise`,
+            :meth:`_slope`), lifts through the arm's deflection and, re-lowering after a
+            drop, stops ``HOVER`` above the desk first (``docs/ROBOT.md``).
 
     Attributes:
         label: ``(12,)`` the last command meant, before execution noise (``None`` before the
@@ -127,8 +142,11 @@ class ScriptedDemonstrator:
         tactile: Any,
         control_dt: float,
         params: ScriptedParams | Mapping[str, Any] | None = None,
+        arm: ArmConfig | None = None,
     ):
         self.params = to_dataclass(params, ScriptedParams)
+        self.stiffness = None if arm is None else float(arm.translational_stiffness)
+        self.housing_length = float(tactile.housing_length)
         self.tip_radius = float(tactile.radius)
         self.window_fraction = float(tactile.window_fraction)
         self.dt = control_dt
@@ -147,6 +165,7 @@ class ScriptedDemonstrator:
         self._noise = ExecutionNoise(p.execution_noise, np.random.default_rng([seed, 1]), self.dt)
         self.label = None
         self._anchored = False
+        self._risen = 0.0  # how far the roll has raised the tips (m)
         self._estimators = {
             side: ContactEstimator(
                 observation[f"tactile_{side}"], self.window_fraction, p.depth_per_intensity
@@ -215,9 +234,6 @@ class ScriptedDemonstrator:
         cmd = replace(self._cmd, yaw=float(np.arctan2(along[1], along[0])))
         axis = cmd.closing_axis[:2]
         centre = positions[0, :2] + np.dot(self._cmd.centre - positions[0, :2], axis) * axis
-        yawed = quat_multiply(rotvec_to_quat(np.array([0.0, 0.0, cmd.yaw]))[None],
-                              self._home_quats)
-        turns = quat_to_rotvec(quat_multiply(quats, yawed * np.array([1.0, -1.0, -1.0, -1.0])))
         self._cmd = replace(
             cmd,
             centre=centre,
@@ -225,8 +241,15 @@ class ScriptedDemonstrator:
             right=float(np.dot(positions[1, :2] - centre, axis)),
             z=float(np.mean([positions[0, 2] - self._z_offsets["left"],
                              positions[1, 2] - self._z_offsets["right"]])),
-            roll=float(np.mean([-turns[0] @ cmd.grasp_axis, turns[1] @ cmd.grasp_axis])),
+            roll=self._turn(quats, cmd),
         )
+
+    def _turn(self, quats: np.ndarray, cmd: GraspCommand) -> float:
+        """The tips' opposite turn about ``cmd``'s grasp axis, from orientations ``(2, 4)``."""
+        yawed = quat_multiply(rotvec_to_quat(np.array([0.0, 0.0, cmd.yaw]))[None],
+                              self._home_quats)
+        turns = quat_to_rotvec(quat_multiply(quats, yawed * np.array([1.0, -1.0, -1.0, -1.0])))
+        return float(np.mean([-turns[0] @ cmd.grasp_axis, turns[1] @ cmd.grasp_axis]))
 
     # --- phases -------------------------------------------------------------------------
 
@@ -235,10 +258,19 @@ class ScriptedDemonstrator:
         if self._done():
             self._start_lower()
 
-    def _lower(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
+    def _lower(
+        self, contacts: dict[str, Contact], positions: np.ndarray, quats: np.ndarray
+    ) -> None:
         self._follow_plan()
         searching = any(desk is None for desk in self._desk.values())
-        if searching:
+        if searching and self.stiffness is not None:
+            for i, side in enumerate(SIDES):
+                push = self.stiffness * (positions[i, 2] - self._cmd.z - self._z_offsets[side])
+                if self._felt_at[side] is None and push > ARM_DESK_FORCE:
+                    self._felt_at[side] = positions[i, 2] - self._z_offsets[side]
+                if self._felt_at[side] is not None:
+                    self._z_offsets[side] = self._felt_at[side] - self._cmd.z
+        elif searching:
             for side in SIDES:
                 depth = contacts[side].depth
                 if self._felt_at[side] is None and depth > DESK_TOUCH_DEPTH:
@@ -250,7 +282,8 @@ class ScriptedDemonstrator:
         if searching and (all(z is not None for z in self._felt_at.values()) or self._done()):
             for side in SIDES:
                 felt = self._felt_at[side] if self._felt_at[side] is not None else self._cmd.z
-                self._desk[side] = felt + DESK_TOUCH_OFFSET - self._desk_z()
+                offset = DESK_TOUCH_OFFSET if self.stiffness is None else 0.0
+                self._desk[side] = felt + offset - self._desk_z()
             self._z_offsets = dict(self._desk)
             self._cmd = replace(self._cmd, z=self._desk_z())
             self._duration = 0.0
@@ -258,10 +291,10 @@ class ScriptedDemonstrator:
             self._touched = dict.fromkeys(SIDES, False)
             self._enter(Phase.CLOSE, np.inf)
 
-    def _close(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
+    def _close(self, contacts: dict[str, Contact], positions: np.ndarray, *_: np.ndarray) -> None:
         p = self.params
         speed = p.close_speed * self._vary.tempo
-        closed = self._cmd.left + self._cmd.right <= p.min_gap
+        closed = self._gap(positions) <= p.min_gap
         for side in SIDES:
             if contacts[side].touching(p.touch_depth):
                 self._touched[side] = True
@@ -292,16 +325,34 @@ class ScriptedDemonstrator:
                 right=start.right - p.roll_close,
                 roll=p.roll,
             )
+            self._risen = 0.0
             self._plan(start, end)
             self._enter(Phase.ROLL, self._vary.duration(p.roll_time))
 
-    def _roll(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
+    def _roll(self, contacts: dict[str, Contact], positions: np.ndarray, quats: np.ndarray) -> None:
+        if self.stiffness is not None:  # on an arm: the rise follows the tips' measured turn
+            self._cmd = replace(self._cmd, z=self._cmd.z - self._risen)
         self._follow_plan(contacts)
+        if self.stiffness is not None:
+            before = self._risen
+            self._risen = self._rise(self._turn(quats, self._cmd))
+            self._cmd = replace(self._cmd, z=self._cmd.z + self._risen)
+            for i, side in enumerate(SIDES):  # keep each contact pressed as the tip rises
+                if contacts[side].touching(self.params.release_depth):
+                    slope = self._slope(contacts[side], quats[i])
+                    self._close_by(side, (self._risen - before) * slope)
         if self._done():
             p = self.params
             hold = self.tip_radius + (self.radius_estimate or 0.0) - p.hold_squeeze
-            start = self._cmd
-            self._plan(start, replace(start, left=hold, right=hold, z=start.z + p.lift))
+            start = self._cmd  # the roll's rise is part of the lift
+            lift = p.lift - self._risen
+            if self.stiffness is None:
+                end = replace(start, left=hold, right=hold, z=start.z + lift)
+            else:  # the tips measured at the pinch, the command through the arm's deflection
+                pushed = self._measured_offsets(positions) - [start.left, start.right]
+                end = replace(start, left=hold - pushed[0], right=hold - pushed[1],
+                              z=start.z + lift)
+            self._plan(start, end)
             self._enter(Phase.LIFT, self._vary.duration(p.lift_time))
 
     def _lift(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
@@ -341,6 +392,11 @@ class ScriptedDemonstrator:
     def _start_lower(self) -> None:
         start = self._cmd
         if all(desk is not None for desk in self._desk.values()):  # felt before: go there
+            if self.stiffness is not None and start.z > self._desk_z() + 2 * HOVER:
+                # an arm dropped fast onto the desk overshoots into it: stop above it first
+                self._plan(start, replace(start, z=self._desk_z() + HOVER))
+                self._enter(Phase.APPROACH, self._vary.duration(self.params.approach_time))
+                return
             self._plan(start, replace(start, z=self._desk_z()))
             self._enter(Phase.LOWER, self._vary.duration(self.params.lower_time))
             return
@@ -363,6 +419,53 @@ class ScriptedDemonstrator:
         self._enter(Phase.OPEN, self._vary.duration(p.open_time))
 
     # --- control laws -------------------------------------------------------------------
+
+    def _rise(self, turn: float) -> float:
+        """How far tips turned by ``turn`` (rad) rise to keep their housings on the desk (m).
+
+        The housing, a cylinder of the tip's radius ``r`` and length ``L`` behind the dome's
+        centre, lies on the desk; turning the tip about the centre by ``turn`` lowers its
+        rear rim by ``L sin(turn) - r (1 - cos(turn))``. On an arm the roll rises by as
+        much, as far as the tips have turned (they lag the command): the housing would
+        otherwise lever the compliant arm up and back off the object about that rim. The
+        floating rig's stiff weld holds the tip down instead and presses the rim into the
+        desk (its roll stays at the desk).
+        """
+        turn = max(turn, 0.0)
+        return self.housing_length * np.sin(turn) - self.tip_radius * (1.0 - np.cos(turn))
+
+    def _close_by(self, side: str, distance: float) -> None:
+        """Close a tip by ``distance`` (m) on top of its plan."""
+        if not self._anchored:
+            self._offsets[side] += distance
+        self._cmd = self._cmd.with_offset(side, getattr(self._cmd, side) - distance)
+
+    @staticmethod
+    def _slope(contact: Contact, quat: np.ndarray) -> float:
+        """``tan`` of how far below the tip's centre its contact lies (0 to 1).
+
+        A tip rising by ``dz`` moves away from a contact that far below by ``dz`` times
+        it along the closing axis (a slim object is pinched well below the tips' centres).
+        """
+        below = float(np.clip(-rotate(quat, contact.direction())[2], 0.0, np.sqrt(0.5)))
+        return below / np.sqrt(1.0 - below**2)
+
+    def _measured_offsets(self, positions: np.ndarray) -> np.ndarray:
+        """``(2,)`` the tips' measured distances from the grasp centre along the closing axis."""
+        axis, centre = self._cmd.closing_axis[:2], self._cmd.centre
+        return np.array([np.dot(centre - positions[0, :2], axis),
+                         np.dot(positions[1, :2] - centre, axis)])
+
+    def _gap(self, positions: np.ndarray) -> float:
+        """The tips' separation along the closing axis (m): commanded, or measured on an arm.
+
+        An arm's tips lag their commands while they close dragging on the desk (about
+        2.5 mm each, the desk's friction and the damping over the stiffness): a commanded
+        ``min_gap`` leaves them 5 mm wider, apart from the slimmest objects (the marker).
+        """
+        if self.stiffness is None:
+            return self._cmd.left + self._cmd.right
+        return float(np.dot(positions[1] - positions[0], self._cmd.closing_axis))
 
     def _desk_z(self) -> float:
         return self.tip_radius - self.params.desk_press
