@@ -25,8 +25,9 @@ SIMULATION_REVISION = 3
 """The revision of the simulated task's physics and scripted expert. Bumped by every change
 that alters what a simulated episode records (2: the re-grasp trials' knock-off rod, the
 object's rolling friction on the desk; 3: the rig's uncertainties drawn by default, the
-expert finding the desk by touch and counting a contact from 0.45 mm, not 0.3, and the
-elastomer summing only the touching pins' rows), it is part of the keys of collected
+expert finding the desk by touch and counting a contact from 0.45 mm, not 0.3, its
+arm-aware technique on ``robot=panda``, and the elastomer summing only the touching pins'
+rows), it is part of the keys of collected
 datasets and cached evaluations, so that none recorded before is reused."""
 UNSET_ROBOT_KEYS = ("arm",)
 """``robot`` keys added with a ``None`` default after caches existed (``arm``: ``robot=panda``);
