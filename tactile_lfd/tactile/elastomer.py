@@ -123,6 +123,6 @@ class Elastomer:
         stretch = float(np.hypot(*drag))
         if stretch > 0.0:
             drag *= self._max_shear * np.tanh(stretch / self._max_shear) / stretch
-            weight = self._contact_share[np.flatnonzero(depth > 0.0)].sum(axis=0)  # (P,)
+            weight = self._contact_share[touching[depth[touching] > 0.0]].sum(axis=0)  # (P,)
             moved += weight[:, None] * (drag / self._arc)
         return moved
