@@ -3,7 +3,14 @@
 import pytest
 
 from tactile_lfd.data.artifacts import config_key
-from tactile_lfd.study.stage_keys import bc_payload, cae_payload, eval_payload, saliency_payload
+from tactile_lfd.study.stage_keys import (
+    bc_payload,
+    cae_payload,
+    dagger_payload,
+    eval_payload,
+    policy_key,
+    saliency_payload,
+)
 
 DATASETS = {"cae_trial": "trials-key", "demo": "demos-key"}
 DISPLAY = (
@@ -57,3 +64,13 @@ def test_progress_bars_keep_the_rollout_keys(compose_cfg):
                         "preview.progress=false", "collect.progress=false")
     assert rollout_keys(quiet) == rollout_keys(compose_cfg())
     assert rollout_keys(compose_cfg("saliency.episodes=3"))[1] != rollout_keys(quiet)[1]
+
+
+def test_inference_settings_leave_the_bc_key_and_enter_the_rollouts(compose_cfg, default_keys):
+    cfg = compose_cfg("trainer=cpu", "policy.ensemble_decay=0.0")
+    assert keys(cfg) == default_keys  # a sweep of the decay trains one network
+    default = compose_cfg("trainer=cpu")
+    for payload in (lambda c: eval_payload(c, policy_key(c, "bc-key")),
+                    lambda c: saliency_payload(c, "bc-key"),
+                    lambda c: dagger_payload(c, "bc-key")):
+        assert config_key(payload(cfg)) != config_key(payload(default))

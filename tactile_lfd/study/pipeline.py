@@ -443,7 +443,7 @@ def _evaluate_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
     kind = agent_kind(cfg)
     if kind.learned:
         bc = policy_results(results)
-        agent = {"bc": bc.get("key", bc.get("checkpoint"))}
+        agent = stage_keys.policy_key(cfg, bc.get("key", bc.get("checkpoint")))
     elif kind.replays_demos:
         agent = {"replay": _replayed_demos(cfg)}
     else:

@@ -25,16 +25,39 @@ RUNTIME_ONLY = {
 """Keys of a section that change how a stage runs or what it displays, not what it computes
 (``trainer.log_every_n_steps`` only thins the logged training curve)."""
 
+INFERENCE_ONLY = {"policy": ("ensemble_decay",)}
+"""Keys of a section that only the trained network's roll-outs read, not its training: they
+leave the BC key (a sweep of them trains once) and enter every roll-out's through
+:func:`policy_key`."""
+
 DISPLAY_CALLBACKS = ("RichProgressBar", "TQDMProgressBar", "ModelSummary", "RichModelSummary")
 """Lightning callbacks (by class name) of ``trainer.callbacks`` that only display."""
 
 
-def section(cfg: DictConfig, name: str) -> Any:
-    """The resolved config section ``name``, without its :data:`RUNTIME_ONLY` keys."""
+def section(cfg: DictConfig, name: str, leave: tuple[str, ...] = ()) -> Any:
+    """The resolved config section ``name``, without its :data:`RUNTIME_ONLY` keys.
+
+    Args:
+        cfg: The composed config.
+        name: The section.
+        leave: Further keys to leave out (e.g. :data:`INFERENCE_ONLY`'s).
+    """
     value = OmegaConf.to_container(cfg[name], resolve=True, enum_to_str=True)
     if isinstance(value, dict):
-        value = {k: v for k, v in value.items() if k not in RUNTIME_ONLY.get(name, ())}
+        left_out = (*RUNTIME_ONLY.get(name, ()), *leave)
+        value = {k: v for k, v in value.items() if k not in left_out}
     return value
+
+
+def policy_key(cfg: DictConfig, bc_key: str | None) -> dict[str, Any]:
+    """What identifies the learned policy in a roll-out: its BC network and how it acts.
+
+    Args:
+        cfg: The composed config.
+        bc_key: The ``train_bc`` artifact's key (or checkpoint).
+    """
+    inference = {key: cfg.policy[key] for key in INFERENCE_ONLY["policy"]}
+    return {"bc": bc_key, **inference}
 
 
 def training(cfg: DictConfig) -> dict[str, Any]:
@@ -66,7 +89,7 @@ def bc_payload(cfg: DictConfig, cae_key: str, demos_key: str) -> dict[str, Any]:
     """The BC network's: ``fusion``, ``policy``, ``seed``, demos used, the CAE, training."""
     return {
         "fusion": section(cfg, "fusion"),
-        "policy": section(cfg, "policy"),
+        "policy": section(cfg, "policy", INFERENCE_ONLY["policy"]),
         "seed": cfg.seed,
         "num_demos": cfg.data.num_demos,
         "num_heldout_demos": cfg.data.num_heldout_demos,
@@ -77,15 +100,16 @@ def bc_payload(cfg: DictConfig, cae_key: str, demos_key: str) -> dict[str, Any]:
 
 
 def dagger_payload(cfg: DictConfig, bc_key: str) -> dict[str, Any]:
-    """DAgger's: ``dagger``, the network it starts from, its expert, the simulation.
+    """DAgger's: ``dagger``, the policy it starts from, its expert, the simulation.
 
-    The BC key holds the training settings and the demonstrations; the roll-outs' seeds
+    The BC key holds the training settings and the demonstrations (:func:`policy_key` adds
+    how the policy acts in the roll-outs); the roll-outs' seeds
     add ``data.seed``, their recordings ``data.compression`` and ``collect``'s
     ``record_privileged``, their labels :data:`~tactile_lfd.versions.ORACLE_REVISION`.
     """
     return {
         "dagger": section(cfg, "dagger"),
-        "bc": bc_key,
+        "policy": policy_key(cfg, bc_key),
         "demonstrator": section(cfg, "demonstrator"),
         "data_seed": cfg.data.seed,
         "compression": cfg.data.compression,
@@ -123,12 +147,13 @@ def eval_payload(cfg: DictConfig, agent_key: dict[str, Any]) -> dict[str, Any]:
 
     Args:
         cfg: The composed config.
-        agent_key: What identifies the agent: the BC artifact's key for the policy, the
+        agent_key: What identifies the agent: :func:`policy_key` for the policy, the
             ``demonstrator`` section for the expert, :func:`replay_payload` for a replay.
     """
     return {"eval": section(cfg, "eval"), **simulation(cfg), "agent": agent_key}
 
 
 def saliency_payload(cfg: DictConfig, bc_key: str | None) -> dict[str, Any]:
-    """The saliency rollouts': ``saliency``, the simulation and the policy."""
-    return {"saliency": section(cfg, "saliency"), **simulation(cfg), "bc": bc_key}
+    """The saliency rollouts': ``saliency``, the simulation and the policy (:func:`policy_key`)."""
+    return {"saliency": section(cfg, "saliency"), **simulation(cfg),
+            "policy": policy_key(cfg, bc_key)}
