@@ -257,7 +257,9 @@ def probe(
     Args:
         features: ``(N, D)``.
         truth: The :func:`targets`, each ``(N,)``.
-        fit, val, test: ``(N,)`` bool, disjoint rows (by episode).
+        fit: ``(N,)`` bool, the rows fitted while choosing the penalties.
+        val: ``(N,)`` bool, the rows the penalties are chosen on.
+        test: ``(N,)`` bool, the rows scored (other episodes than ``fit`` and ``val``).
 
     Returns:
         ``R^2`` of each of :data:`REGRESSIONS` and ``contact_balanced_accuracy`` on ``test``.
