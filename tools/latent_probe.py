@@ -282,7 +282,7 @@ def probe(
 
 
 def split(cfg: DictConfig, frames: Frames) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rows fitted, validating the penalty (every 5th training episode) and tested (held out).
+    """Rows fitted, validating the penalty (every 5th training episode from the 3rd), tested.
 
     The held-out demonstrations (:func:`~tactile_lfd.data.layout.demo_names`) are tested;
     the other episodes train the probe.
