@@ -1,4 +1,4 @@
-"""Trace blind (or expert) rollouts with privileged simulator state: why does a replay grasp?
+"""Trace blind (or expert, or learned) rollouts with privileged state: why does one grasp?
 
 For a few evaluation episodes of each protocol (the same episode plans, seeds and agents as
 ``stage=evaluate``), every control step's object pose, tip heights and gap, tip-object and
@@ -9,6 +9,10 @@ knock-off where it landed and whether it still touched the tips.
 
     python tools/trace_blind.py --episodes 3 --json /tmp/trace.json -- eval.agent=replay \
         tactile.width=64 tactile.height=64 data.root=/tmp/unc/data
+
+A learned policy: ``--policy <run>/bc/policy.pt -- eval.agent=policy`` with the overrides of
+the run that trained it. Each step also records both tips' deepest taxel, so a summary says
+how hard the tips pressed when the object was first held and when it slipped.
 """
 
 from __future__ import annotations
@@ -48,6 +52,7 @@ def trace_episode(cfg, spec, agent) -> dict:
             "gap": float(np.linalg.norm(poses[1, :3] - poses[0, :3])),
             "tips_mid_x": float(poses[:, 0].mean()),
             "touch": [physics.tip_contacts(s) > 0 for s in SIDES],
+            "depth": [float(env.task.last_taxels[s].depth.max()) for s in SIDES],
             "held": env.task.is_held(physics),
             "uncertainty": env.task.rig.summary() if env.task.rig is not None else None,
         })
@@ -78,6 +83,7 @@ def trace_episode(cfg, spec, agent) -> dict:
             "t": round(held["t"], 2),
             "obj_xy_mm": [round(v * 1e3, 1) for v in held["obj"][:2]],
             "pushed_x_mm": round((held["obj"][0] - start[0]) * 1e3, 1),
+            "depth_mm": [round(v * 1e3, 2) for v in held["depth"]],
         }
         after = [r for r in rows if r["t"] > held["t"]]
         released = next((r for r in after if not r["held"]), None)
@@ -86,6 +92,7 @@ def trace_episode(cfg, spec, agent) -> dict:
             low = min(later, key=lambda r: r["lift"])
             summary["after_release"] = {
                 "t": round(released["t"], 2),
+                "depth_mm": [round(v * 1e3, 2) for v in released["depth"]],
                 "lowest_lift_mm": round(low["lift"] * 1e3, 1),
                 "landed_xy_mm": [round(v * 1e3, 1) for v in low["obj"][:2]],
                 "tips_mid_x_mm": round(low["tips_mid_x"] * 1e3, 1),
@@ -102,10 +109,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--policy", type=Path, default=None,
+                        help="a trained policy file (bc/policy.pt), for eval.agent=policy")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args()
     cfg = compose([*args.overrides, f"eval.episodes={args.episodes}"])
-    agent = AGENTS[agent_kind(cfg).value](cfg, None)
+    agent = AGENTS[agent_kind(cfg).value](cfg, args.policy)
     out = []
     for spec in plan(cfg):
         summary = trace_episode(cfg, spec, agent)
