@@ -7,21 +7,16 @@ import numpy as np
 import pytest
 import torch
 from hydra.errors import ConfigCompositionException
-from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from tactile_lfd.models.bc_net import build_bc_net
 from tactile_lfd.models.cae import binary_input
 from tactile_lfd.models.datamodules import (
-    DemoDataModule,
     action_chunks,
     heldout_split,
     split_by_episode,
 )
-from tactile_lfd.models.latents import encode_episodes
-from tactile_lfd.models.policy import Policy
-from tactile_lfd.models.schema import SplitConfig
-from tactile_lfd.testing.toy_data import toy_episodes
+from tactile_lfd.testing.toy_data import toy_episodes, toy_policy
 
 torch.set_num_threads(1)
 
@@ -36,15 +31,7 @@ def build(compose_cfg, demos, *overrides, **policy):
     and the ``policy.<key>`` values ``policy``; one-frame chunks unless ``chunk`` is given
     (so that the command is the network's output, not a blend of steps)."""
     values = {f"policy.{key}": value for key, value in {"chunk": 1, **policy}.items()}
-    cfg = compose_cfg("encoder=cae_small", *overrides, values=values)
-    torch.manual_seed(0)
-    encoder, net = instantiate(cfg.encoder.net), build_bc_net(cfg, (16, 16, 16))
-    tactile = instantiate(cfg.policy.tactile)
-    latents = encode_episodes(encoder, demos) if net.uses_tactile else None
-    data = DemoDataModule(demos, latents, tactile, split=SplitConfig(0.3, 0.0, 0), batch_size=4,
-                          chunk=cfg.policy.chunk)
-    net.fit_normalizers(data.train_arrays())
-    return Policy(encoder, net, tactile, cfg.policy.ensemble_decay), data
+    return toy_policy(compose_cfg("encoder=cae_small", *overrides, values=values), demos)
 
 
 def act(policy, episode, t, proprio=None):

@@ -233,20 +233,47 @@ class Policy(nn.Module):
         Returns:
             ``(B, 12)`` float32 target poses.
         """
+        chunks = self.chunk_batch(images, ssim, proprio, memories)
+        return np.stack([
+            temporal_ensemble(memory.chunks, chunk, self.ensemble_decay)
+            for memory, chunk in zip(memories, chunks, strict=True)
+        ])
+
+    @torch.no_grad()
+    def chunk_batch(
+        self,
+        images: np.ndarray,
+        ssim: np.ndarray,
+        proprio: np.ndarray,
+        memories: Sequence[EpisodeMemory],
+    ) -> np.ndarray:
+        """This step's predicted chunks of ``B`` episodes, before temporal ensembling.
+
+        Updates each memory's tactile state and latents, not its chunks (:meth:`act_batch`
+        ensembles them; a caller that blends several policies' chunks does it itself).
+
+        Args:
+            images: ``(B, 2, S, S)`` binary images (left, right) of each episode's step.
+            ssim: ``(B, 2)`` their SSIM against their episode's first frames.
+            proprio: ``(B, 12)`` measured poses.
+            memories: Each episode's :class:`EpisodeMemory`.
+
+        Returns:
+            ``(B, K, 12)`` float32 commands of the next K frames, metric.
+        """
         device = self.net.action_norm.mean.device
         proprio_t = torch.as_tensor(proprio, dtype=torch.float32, device=device)
         ssim_t = torch.as_tensor(ssim, dtype=torch.float32, device=device)
         latents = self._latents(images, memories) if self.net.uses_tactile else None
-        actions = np.empty((len(memories), ACTION_DIM), dtype=np.float32)
+        chunks = np.empty((len(memories), self.net.chunk, ACTION_DIM), dtype=np.float32)
         for b, memory in enumerate(memories):
             step_ssim, step_proprio = ssim_t[b : b + 1], proprio_t[b : b + 1]
             step_latents = torch.zeros(1, 0, device=device)
             if latents is not None:
                 step_latents, step_ssim = memory.tactile.step(latents[b][None], step_ssim)
             predicted = self.net(step_latents, step_ssim, step_proprio)
-            chunk = self.net.decode(predicted, step_proprio)[0]
-            actions[b] = _ensembled(memory.chunks, chunk.cpu().numpy(), self.ensemble_decay)
-        return actions
+            chunks[b] = self.net.decode(predicted, step_proprio)[0].cpu().numpy()
+        return chunks
 
     def _latents(self, images: np.ndarray, memories: Sequence[EpisodeMemory]) -> torch.Tensor:
         """``(B, 2, C, L, L)`` latents of ``images`` ``(B, 2, S, S)``; updates ``memories``.
@@ -281,7 +308,7 @@ class Policy(nn.Module):
         return torch.stack(out)
 
 
-def _ensembled(chunks: deque[np.ndarray], chunk: np.ndarray, decay: float) -> np.ndarray:
+def temporal_ensemble(chunks: deque[np.ndarray], chunk: np.ndarray, decay: float) -> np.ndarray:
     """Add this step's ``(K, 12)`` chunk to ``chunks``; the ensembled ``(12,)`` command now.
 
     See :class:`Policy` (temporal ensembling).

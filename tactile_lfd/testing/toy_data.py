@@ -11,8 +11,15 @@ from __future__ import annotations
 import numpy as np
 import torch
 import torch.nn.functional as F  # noqa: N812
+from hydra.utils import instantiate
+from omegaconf import DictConfig
 
 from tactile_lfd.data.processed import ProcessedEpisode
+from tactile_lfd.models.bc_net import build_bc_net
+from tactile_lfd.models.datamodules import DemoDataModule
+from tactile_lfd.models.latents import encode_episodes
+from tactile_lfd.models.policy import Policy
+from tactile_lfd.models.schema import SplitConfig
 
 
 def pin_images(press: np.ndarray, centre: np.ndarray, size: int) -> np.ndarray:
@@ -75,3 +82,20 @@ def toy_episodes(
         toy_episode(f"trial_{i}", "cae_trial", frames, size, seed + 1000 + i)
         for i in range(cae_trials)
     ]
+
+
+def toy_policy(cfg: DictConfig, demos: list[ProcessedEpisode]) -> tuple[Policy, DemoDataModule]:
+    """An untrained policy of ``cfg`` whose normalisers are fitted on ``demos``.
+
+    The encoder and BC network are initialised from ``torch.manual_seed(0)``; ``cfg`` should
+    use a small encoder (``encoder=cae_small``: 16x16x16 latents). Returns the policy and
+    the data module of its split (30 % validation).
+    """
+    torch.manual_seed(0)
+    encoder, net = instantiate(cfg.encoder.net), build_bc_net(cfg, (16, 16, 16))
+    tactile = instantiate(cfg.policy.tactile)
+    latents = encode_episodes(encoder, demos) if net.uses_tactile else None
+    data = DemoDataModule(demos, latents, tactile, split=SplitConfig(0.3, 0.0, 0), batch_size=4,
+                          chunk=cfg.policy.chunk)
+    net.fit_normalizers(data.train_arrays())
+    return Policy(encoder, net, tactile, cfg.policy.ensemble_decay), data
