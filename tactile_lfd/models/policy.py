@@ -240,23 +240,13 @@ class Policy(nn.Module):
         ])
 
     @torch.no_grad()
-    def chunk_batch(
-        self,
-        images: np.ndarray,
-        ssim: np.ndarray,
-        proprio: np.ndarray,
-        memories: Sequence[EpisodeMemory],
-    ) -> np.ndarray:
+    def chunk_batch(self, images: np.ndarray, ssim: np.ndarray, proprio: np.ndarray,
+                    memories: Sequence[EpisodeMemory]) -> np.ndarray:
         """This step's predicted chunks of ``B`` episodes, before temporal ensembling.
 
-        Updates each memory's tactile state and latents, not its chunks (:meth:`act_batch`
-        ensembles them; a caller that blends several policies' chunks does it itself).
-
-        Args:
-            images: ``(B, 2, S, S)`` binary images (left, right) of each episode's step.
-            ssim: ``(B, 2)`` their SSIM against their episode's first frames.
-            proprio: ``(B, 12)`` measured poses.
-            memories: Each episode's :class:`EpisodeMemory`.
+        The arguments are :meth:`act_batch`'s. Updates each memory's tactile state and
+        latents, not its chunks (:meth:`act_batch` ensembles them; a caller that blends
+        several policies' chunks does it itself).
 
         Returns:
             ``(B, K, 12)`` float32 commands of the next K frames, metric.
