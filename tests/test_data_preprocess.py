@@ -139,11 +139,26 @@ def test_save_and_load_processed_round_trip(src, tmp_path):
         load_processed(src.path("demo_0000"))
 
 
-def test_control_time_features_match_training(src, tmp_path):
-    """The policy's step-by-step features equal the preprocessed ones."""
-    path, _ = preprocess_dataset(src.root, CFG, tmp_path / "cache")
+def test_grey_images_keep_the_masked_grey_levels(src, tmp_path):
+    """``preprocess.threshold=null``: float32 grey levels in [0, 1], under their own key."""
+    grey = dataclasses.replace(CFG, threshold=None)
+    path, _ = preprocess_dataset(src.root, grey, tmp_path / "cache")
+    assert path != preprocess_dataset(src.root, CFG, tmp_path / "cache")[0]
     ep, raw = load_processed(path)[0], read_episode(src.path("demo_0000"))
-    features = TactileFeatures.from_config(CFG)
+    pipeline = TactilePreprocessor(size=32, threshold=None, mask_radius=0.95, median_kernel=1)
+    want = pipeline.batch(raw.streams["tactile_left"].value)
+    assert ep.tactile.dtype == np.float32 and len(np.unique(want)) > 2  # not binary
+    np.testing.assert_array_equal(ep.tactile[:, 0], want / np.float32(255))
+    assert ep.tactile.min() >= 0.0 and ep.tactile.max() <= 1.0
+
+
+@pytest.mark.parametrize("threshold", [128, None], ids=["binary", "grey"])
+def test_control_time_features_match_training(src, tmp_path, threshold):
+    """The policy's step-by-step features equal the preprocessed ones."""
+    cfg = dataclasses.replace(CFG, threshold=threshold)
+    path, _ = preprocess_dataset(src.root, cfg, tmp_path / "cache")
+    ep, raw = load_processed(path)[0], read_episode(src.path("demo_0000"))
+    features = TactileFeatures.from_config(cfg)
     left, right = raw.streams["tactile_left"].value, raw.streams["tactile_right"].value
     for k in range(len(left)):
         images, ssim = features(left[k], right[k])

@@ -6,7 +6,7 @@ import numpy as np
 import torch
 from hydra.utils import instantiate
 
-from tactile_lfd.models.cae import ConvAutoencoder, InferenceEncoder, binary_input
+from tactile_lfd.models.cae import ConvAutoencoder, InferenceEncoder, unit_input
 from tactile_lfd.models.policy import Policy
 from tactile_lfd.testing.toy_data import toy_episodes
 
@@ -24,7 +24,7 @@ def images(n, size, seed=0):
 
 def plain(encoder, batch):
     with torch.no_grad():
-        return encoder.encode(binary_input(batch))
+        return encoder.encode(unit_input(batch))
 
 
 def test_frozen_latents_equal_the_plain_path_for_one_and_several_environments():
@@ -37,6 +37,21 @@ def test_frozen_latents_equal_the_plain_path_for_one_and_several_environments():
         assert latents.shape == (2 * n, 16, 16, 16) and latents.is_inference()
         torch.testing.assert_close(latents, plain(encoder, batch), rtol=0, atol=TOLERANCE)
         torch.testing.assert_close(fast(batch * 255), latents, rtol=0, atol=0)
+
+
+def test_grey_images_pass_as_they_are_and_their_dtype_gets_its_own_graph():
+    """Floating images are grey levels in [0, 1] (``preprocess.threshold=null``), integer
+    ones binary; one encoder fed both keeps a frozen graph for each dtype's branch."""
+    torch.manual_seed(0)
+    grey = torch.rand(4, 1, 32, 32)
+    binary = (grey > 0.5).to(torch.uint8)
+    assert torch.equal(unit_input(grey), grey) and torch.equal(unit_input(binary), binary.float())
+    assert torch.equal(unit_input(binary * 255), binary.float())
+    encoder = ConvAutoencoder(32, [8, 16]).eval()
+    fast = InferenceEncoder(encoder)
+    for batch in (binary, grey, binary):
+        torch.testing.assert_close(fast(batch), plain(encoder, batch), rtol=0, atol=TOLERANCE)
+    assert not torch.equal(fast(grey), fast(binary))
 
 
 def test_new_weights_rebuild_the_frozen_graph_and_copies_build_their_own():

@@ -10,7 +10,7 @@ from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
 from tactile_lfd.models.bc_net import build_bc_net
-from tactile_lfd.models.cae import binary_input
+from tactile_lfd.models.cae import unit_input
 from tactile_lfd.models.datamodules import (
     action_chunks,
     heldout_split,
@@ -222,7 +222,7 @@ def per_step_reference(policy, images, ssim, proprio):
     with torch.no_grad():
         for step_images, step_ssim, step_proprio in zip(images, ssim, proprio, strict=True):
             p, s = torch.as_tensor(step_proprio)[None], torch.as_tensor(step_ssim)[None]
-            latents = policy.encoder.encode(binary_input(torch.as_tensor(step_images)[:, None]))
+            latents = policy.encoder.encode(unit_input(torch.as_tensor(step_images)[:, None]))
             latents, s = tactile.step(latents[None], s)
             chunk = policy.net.decode(policy.net(latents, s, p), p)[0].numpy()
             chunks.appendleft(chunk)

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from tactile_lfd.data.dataset import Dataset
+from tactile_lfd.data.episode_io import read_episode
 from tactile_lfd.data.layout import dataset_dirs
 from tactile_lfd.data.processed import load_processed
+from tactile_lfd.evaluation.agents import policy_agent
+from tactile_lfd.models.factory import StageCheckpoints
 from tactile_lfd.study.pipeline import STAGES
 from tactile_lfd.testing.synthetic import synthetic_episode
 
@@ -48,3 +52,26 @@ def test_no_cae_trials_named_means_none_trained_on(folders_with_more, tmp_path):
     with pytest.raises(ValueError, match=r"stage train_cae needs cae_trials, but the config "
                                          r"names none \(data.num_cae_trials=0\)"):
         STAGES["train_cae"].fn(cfg, tmp_path / "run", {"preprocess": out})
+
+
+def test_grey_images_train_both_networks_and_drive_the_policy(folders_with_more, tmp_path):
+    """``preprocess.threshold=null`` end to end: grey levels are preprocessed, the CAE and
+    the BC network train on them, and the trained policy acts on a raw frame's grey image."""
+    cfg = folders_with_more(
+        "preprocess.threshold=null", "data.num_demos=3", "data.num_cae_trials=2", "trainer=debug",
+        "logger=csv",
+        "encoder=cae_small", "encoder.max_epochs=1", "encoder.batch_size=8",
+        "policy.max_epochs=1", "policy.batch_size=8", "policy.chunk=4",
+    )
+    results: dict = {"preprocess": STAGES["preprocess"].fn(cfg, tmp_path / "run", {})}
+    demo = load_processed(results["preprocess"]["demos"]["path"])[0]
+    assert demo.tactile.dtype == np.float32 and len(np.unique(demo.tactile)) > 2
+    for stage in ("train_cae", "train_bc"):
+        results[STAGES[stage].results_key] = STAGES[stage].fn(cfg, tmp_path / "run", results)
+    weights = StageCheckpoints(results["cae"]["checkpoint"], results["bc"]["checkpoint"])
+    agent = policy_agent(cfg, weights)
+    episode = read_episode(Dataset(dataset_dirs(cfg)[0]).path("demo_0000"))
+    frame = episode.streams["tactile_left"].value[0]
+    agent.reset({}, 0)
+    action = agent.act({"tactile_left": frame, "tactile_right": frame, "proprio": demo.proprio[0]})
+    assert action.shape == (12,) and np.isfinite(action).all()

@@ -109,3 +109,25 @@ def test_preprocessing_equals_the_median_blur_pipeline(tactip, preprocess):
     binary = cv2.threshold(masked, PAPER["threshold"], FOREGROUND, cv2.THRESH_BINARY)[1]
     expected = cv2.medianBlur(binary, PAPER["median_kernel"])
     np.testing.assert_array_equal(preprocess(frame), expected)
+
+
+def test_grey_keeps_a_press_the_binary_image_hides(tactip):
+    """``threshold=None``: the masked grey image, in which a shallow press (0.3 mm, a tip
+    resting on the desk) changes far more pixels than in the binary image."""
+    grey = TactilePreprocessor(size=64, threshold=None, mask_radius=0.95, median_kernel=1)
+    binary = TactilePreprocessor(size=64, threshold=128, mask_radius=0.95, median_kernel=1)
+    rig = press_rig.PressRig(tactip.cfg, press_rig.plate(), "l_")
+    rig.press(0.0003, press_rig.tilted(0.0, 0.0))
+    rest, pressed = tactip.reference_frame(), tactip.render(tactip.read(rig.model, rig.data))
+    square = cv2.cvtColor(cv2.resize(rest[:, 80:560], (64, 64)), cv2.COLOR_RGB2GRAY)
+    np.testing.assert_array_equal(grey(rest), cv2.bitwise_and(square, grey.mask))
+    assert len(np.unique(grey(rest))) > 2
+    grey_changed = (np.abs(grey(pressed).astype(int) - grey(rest)) > 8).sum()
+    binary_changed = (binary(pressed) != binary(rest)).sum()
+    assert grey_changed > 3 * max(binary_changed, 1), (grey_changed, binary_changed)
+
+
+@pytest.mark.parametrize("threshold", [-1, 255])
+def test_a_bad_threshold_names_its_key(threshold):
+    with pytest.raises(ValueError, match="preprocess.threshold"):
+        TactilePreprocessor(size=64, threshold=threshold, mask_radius=0.95, median_kernel=1)

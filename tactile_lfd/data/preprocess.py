@@ -87,7 +87,7 @@ def preprocess_episode(episode: EpisodeFile, cfg: Any) -> ProcessedEpisode:
     t = episode.time(TACTILE[0])
     right = nearest_indices(episode.time(TACTILE[1]), t)
     features = TactileFeatures.from_config(cfg)
-    tactile = np.empty((len(t), 2, cfg.image_size, cfg.image_size), dtype=np.uint8)
+    tactile = np.empty((len(t), 2, cfg.image_size, cfg.image_size), dtype=features.dtype)
     ssim = np.empty((len(t), 2), dtype=np.float32)
     for start in range(0, len(t), cfg.chunk_frames):
         rows = slice(start, start + cfg.chunk_frames)

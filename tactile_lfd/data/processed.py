@@ -8,7 +8,7 @@ A processed dataset is one HDF5 file, written atomically by :class:`ProcessedWri
 
     /                       attrs: format="tactile_lfd.processed", format_version=1,
                                    info (JSON: cache key, preprocess config, sources, skipped)
-    /episodes/<name>/       attrs: kind
+    /episodes/<name>/       attrs: kind  (tactile: float32 grey with preprocess.threshold=null)
         time     (T,) float64       tactile    (T, 2, S, S) uint8, one chunk per frame
         ssim     (T, 2) float32     proprio    (T, 12) float32     action (T, 12) float32
 """
@@ -39,7 +39,8 @@ class ProcessedEpisode:
         name: Episode name, unique within its dataset (e.g. ``"demo_0003"``).
         kind: ``"demo"`` (a grasp demonstration) or ``"cae_trial"`` (random contact).
         time: ``(T,)`` float64 seconds, the tactile frame timestamps.
-        tactile: ``(T, 2, S, S)`` uint8 in ``{0, 1}``: binary images, left then right.
+        tactile: ``(T, 2, S, S)`` uint8 in ``{0, 1}``: binary images, left then right
+            (float32 grey levels in ``[0, 1]`` with ``preprocess.threshold=null``).
         ssim: ``(T, 2)`` float32, SSIM of each frame against the episode's first frame
             (left, right): the paper's tactile image difference ``e_t``.
         proprio: ``(T, 12)`` float32 measured poses, interpolated to the frame times.

@@ -133,9 +133,11 @@ class PreprocessConfig:
     them with the same values at control time.
 
     Attributes:
-        image_size: Side of the binary tactile images: 64 px on the CPU default, the paper's
+        image_size: Side of the (binary) tactile images: 64 px on the CPU default, the paper's
             256 in ``preprocess=paper``.
-        threshold: Binarisation threshold (grey level).
+        threshold: Binarisation threshold (grey level); ``null`` keeps the masked grey image
+            (float32 in ``[0, 1]``), beyond the paper, which binarises: a press too shallow
+            to change a binary image (a tip resting on the desk) still shifts and dims pins.
         mask_radius: Circular mask, as a fraction of the image's half side.
         image_median_kernel: Median filter on the binary images (odd; 1 = off): pins are
             ~1.5 px wide at 64 px, where a median filter would erase them (~6 px at 256).
@@ -151,7 +153,7 @@ class PreprocessConfig:
     """
 
     image_size: int = 64
-    threshold: int = 128
+    threshold: int | None = 128
     mask_radius: float = 0.95
     image_median_kernel: int = 1
     ssim_window: int = 7

@@ -20,8 +20,16 @@ from tactile_lfd.models.checkpoints import (
 from tactile_lfd.models.layers import conv_stack, halvings
 
 
-def binary_input(images: torch.Tensor) -> torch.Tensor:
-    """Binary images (``{0, 1}`` or ``{0, 255}``, any dtype) as the CAE's float ``{0, 1}`` input."""
+def unit_input(images: torch.Tensor) -> torch.Tensor:
+    """Tactile images as the CAE's float input in ``[0, 1]``.
+
+    Args:
+        images: Binary images of an integer dtype (``{0, 1}`` or ``{0, 255}``: foreground
+            where positive), or grey levels in ``[0, 1]`` of a floating dtype (what
+            ``preprocess.threshold=null`` stores), any shape.
+    """
+    if images.is_floating_point():
+        return images.float()
     return (images > 0).float()
 
 
@@ -85,34 +93,35 @@ class ConvAutoencoder(nn.Module):
         return self.decode(self.encode(images))
 
 
-class _BinaryEncode(nn.Module):
-    """``encoder.encode(binary_input(images))`` as one module, to be traced."""
+class _UnitEncode(nn.Module):
+    """``encoder.encode(unit_input(images))`` as one module, to be traced."""
 
     def __init__(self, encoder: nn.Module) -> None:
         super().__init__()
         self.encoder = encoder
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:
-        """Binary ``images`` ``(B, 1, S, S)`` (any dtype) -> latents ``(B, C, L, L)``."""
-        return self.encoder.encode(binary_input(images))
+        """``images`` ``(B, 1, S, S)`` (as :func:`unit_input` takes them) -> ``(B, C, L, L)``."""
+        return self.encoder.encode(unit_input(images))
 
 
 class InferenceEncoder:
-    """The encoder half of a CAE for inference only: binary images -> latent maps.
+    """The encoder half of a CAE for inference only: tactile images -> latent maps.
 
-    On the CPU, ``binary_input`` and the encoder's conv layers are traced into one
+    On the CPU, ``unit_input`` and the encoder's conv layers are traced into one
     TorchScript graph, frozen (``torch.jit.freeze``: the weights become constants) and
     optimised for inference (``torch.jit.optimize_for_inference``: oneDNN convolutions on
     pre-packed weights, in-place ReLUs, one layout conversion in and one out), and run
     under ``torch.inference_mode``. The decoder is never run. Its output equals
-    ``encoder.encode(binary_input(images))`` bit for bit on this project's CPUs
+    ``encoder.encode(unit_input(images))`` bit for bit on this project's CPUs
     (``tests/test_models_inference.py`` checks it to 1e-6; ``benchmarks/bench_policy.py``
     reports whether they are identical), in 1.1-1.15x less time at 256 px
     (docs/BENCHMARKS.md).
 
     The frozen graph is built on the first call, and again whenever the encoder's weights
     change (in place, as ``load_state_dict`` does, or by moving it to another device or
-    dtype): it is keyed by each weight's device, dtype, storage and version counter. On
+    dtype): it is keyed by each weight's device, dtype, storage and version counter, and
+    by the images' dtype (the trace keeps :func:`unit_input`'s branch for it). On
     other devices (CUDA), with ``frozen=False`` or in training mode, it runs
     ``encoder.encode`` under ``torch.inference_mode`` instead (the plain path).
 
@@ -131,27 +140,28 @@ class InferenceEncoder:
         """Latents ``(B, C, L, L)`` of binary ``images`` ``(B, 1, S, S)``.
 
         Args:
-            images: ``{0, 1}`` or ``{0, 255}``, any dtype.
+            images: As :func:`unit_input` takes them: binary of an integer dtype, or grey
+                levels in ``[0, 1]``.
 
         Returns:
             Inference tensors (no autograd).
         """
         with torch.inference_mode():
             if not self.frozen or images.device.type != "cpu" or self.encoder.training:
-                return self.encoder.encode(binary_input(images))
+                return self.encoder.encode(unit_input(images))
             return self._frozen_graph(images)(images)
 
     def _frozen_graph(self, example: torch.Tensor) -> torch.jit.ScriptModule:
         """The frozen graph of the current weights (traced on ``example``)."""
-        key = tuple(
+        key = (example.dtype, *(  # the trace keeps unit_input's branch for this dtype
             (p.device, p.dtype, p.data_ptr(), p._version) for p in self.encoder.parameters()
-        )
+        ))
         if self._graph is None or key != self._key:
             with warnings.catch_warnings():
                 # torch 2.13 marks TorchScript deprecated; torch.compile takes tens of
                 # seconds to build and runs slower on these CPUs (docs/BENCHMARKS.md)
                 warnings.simplefilter("ignore", DeprecationWarning)
-                traced = torch.jit.trace(_BinaryEncode(self.encoder).eval(), example)
+                traced = torch.jit.trace(_UnitEncode(self.encoder).eval(), example)
                 self._graph = torch.jit.optimize_for_inference(torch.jit.freeze(traced))
             self._key = key
         return self._graph

@@ -18,7 +18,7 @@ import torch
 from torch.utils.data import DataLoader, Dataset, Sampler
 
 from tactile_lfd.data.processed import ProcessedEpisode
-from tactile_lfd.models.cae import binary_input
+from tactile_lfd.models.cae import unit_input
 from tactile_lfd.models.schema import SplitConfig
 from tactile_lfd.models.tactile_stream import LiveTactile
 
@@ -185,7 +185,7 @@ class EpisodeDataModule(pl.LightningDataModule):
 
 
 class TactileFrames(Dataset):
-    """Every tactile frame of both sensors: items ``(1, S, S)`` float32 in ``{0, 1}``."""
+    """Every tactile frame of both sensors: items ``(1, S, S)`` float32 in ``[0, 1]``."""
 
     def __init__(self, episodes: Sequence[ProcessedEpisode]) -> None:
         self.episodes = list(episodes)
@@ -201,7 +201,7 @@ class TactileFrames(Dataset):
 
     def __getitem__(self, item: int) -> torch.Tensor:
         i, t, side = self.index[item]
-        return binary_input(torch.from_numpy(self.episodes[i].tactile[t, side][None]))
+        return unit_input(torch.from_numpy(self.episodes[i].tactile[t, side][None]))
 
 
 class TactileFramesDataModule(EpisodeDataModule):

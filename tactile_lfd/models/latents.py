@@ -21,7 +21,7 @@ from tactile_lfd.data.artifacts import cached_file
 from tactile_lfd.data.atomic import commit, temp_path
 from tactile_lfd.data.finite import require_finite
 from tactile_lfd.data.processed import ProcessedEpisode
-from tactile_lfd.models.cae import binary_input
+from tactile_lfd.models.cae import unit_input
 
 log = logging.getLogger(__name__)
 
@@ -55,7 +55,8 @@ def encode_episodes(
         encoder: A module with ``encode(images (B, 1, S, S)) -> (B, C, L, L)``, e.g.
             :class:`~tactile_lfd.models.cae.ConvAutoencoder`; used in eval mode, on its
             device.
-        episodes: Episodes with ``tactile`` ``(T, 2, S, S)`` in ``{0, 1}``.
+        episodes: Episodes with ``tactile`` ``(T, 2, S, S)`` (binary ``{0, 1}``, or grey
+            levels in ``[0, 1]``).
         batch_size: Frames encoded at once.
 
     Returns:
@@ -68,7 +69,7 @@ def encode_episodes(
     for episode in episodes:
         frames = torch.from_numpy(np.ascontiguousarray(episode.tactile)).flatten(0, 1)
         chunks = [
-            encoder.encode(binary_input(chunk[:, None].to(device))).cpu()
+            encoder.encode(unit_input(chunk[:, None].to(device))).cpu()
             for chunk in frames.split(batch_size)
         ]
         latents = torch.cat(chunks)

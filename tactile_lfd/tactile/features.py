@@ -27,7 +27,7 @@ class TactileFeatures:
 
     Args:
         image_size: Side ``S`` of the binary images.
-        threshold: Binarisation grey level (0..255).
+        threshold: Binarisation grey level (0..255); ``None``: grey images in ``[0, 1]``.
         mask_radius: Circle mask radius, fraction of ``S / 2``.
         image_median_kernel: Median filter side on the binary images (odd, 1 = off).
         ssim_window: SSIM window side (odd).
@@ -37,7 +37,7 @@ class TactileFeatures:
         self,
         *,
         image_size: int,
-        threshold: int,
+        threshold: int | None,
         mask_radius: float,
         image_median_kernel: int,
         ssim_window: int,
@@ -49,6 +49,8 @@ class TactileFeatures:
             median_kernel=image_median_kernel,
         )
         self.ssim_window = ssim_window
+        self.dtype = np.dtype(np.uint8 if threshold is not None else np.float32)
+        """The images' dtype: uint8 ``{0, 1}`` (binary), float32 in ``[0, 1]`` (grey)."""
         self._references: list[SSIMReference] | None = None
 
     @classmethod
@@ -74,7 +76,8 @@ class TactileFeatures:
             right: ``(H, W, 3)`` uint8 raw frame of the right TacTip.
 
         Returns:
-            ``(2, S, S)`` uint8 binary images in ``{0, 1}`` and ``(2,)`` float32 SSIM.
+            ``(2, S, S)`` images (uint8 binary ``{0, 1}``, or :attr:`dtype` float32 grey
+            levels in ``[0, 1]`` with ``threshold=None``) and ``(2,)`` float32 SSIM.
         """
         images, ssim = self.batch(left[None], right[None])
         return images[0], ssim[0]
@@ -94,11 +97,12 @@ class TactileFeatures:
                 slices of a whole episode's arrays; new ones if ``None``.
 
         Returns:
-            ``(N, 2, S, S)`` uint8 binary images in ``{0, 1}`` and ``(N, 2)`` float32 SSIM.
+            ``(N, 2, S, S)`` images (of :attr:`dtype`, as :meth:`__call__`) and ``(N, 2)``
+            float32 SSIM.
         """
         size = self.pipeline.size
         images, ssim = out or (
-            np.empty((len(left), 2, size, size), dtype=np.uint8),
+            np.empty((len(left), 2, size, size), dtype=self.dtype),
             np.empty((len(left), 2), dtype=np.float32),
         )
         # frame by frame, so each binary image is still in the CPU cache for its SSIM
@@ -111,5 +115,8 @@ class TactileFeatures:
                 ]
             for side, (b, reference) in enumerate(zip(binary, self._references, strict=True)):
                 ssim[i, side] = reference.score(b)
-                cv2.threshold(b, 0, 1, cv2.THRESH_BINARY, dst=images[i, side])  # to {0, 1}
+                if self.dtype == np.uint8:
+                    cv2.threshold(b, 0, 1, cv2.THRESH_BINARY, dst=images[i, side])  # to {0, 1}
+                else:
+                    np.divide(b, np.float32(FOREGROUND), out=images[i, side])  # to [0, 1]
         return images, ssim

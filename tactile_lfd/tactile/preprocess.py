@@ -15,6 +15,11 @@ threshold=128, mask_radius=0.95, median_kernel=5``. Pins are about 6 px across a
 so at small sizes use a smaller ``median_kernel`` (3 at 128 px, 1 = off below that), or the
 median filter erases them.
 
+``threshold=None`` (``preprocess.threshold=null``) goes beyond the paper, which binarises:
+the masked grey image is kept (median-filtered with ``cv2.medianBlur`` where
+``median_kernel > 1``), so the pins' sub-pixel shifts and brightness (a press shallower
+than a binary image shows, e.g. a tip resting on the desk) reach the encoder.
+
 On a binary image the median of a ``k x k`` window is foreground exactly when more than half
 of its pixels are, so the filter is computed as a box sum and a comparison (several times
 faster than ``cv2.medianBlur`` at ``k = 5``, with the same replicated border and output).
@@ -47,11 +52,12 @@ def binary_median(ones: np.ndarray, kernel: int) -> np.ndarray:
 
 
 class TactilePreprocessor:
-    """Turns raw tactile frames into the binary images the CAE is trained on.
+    """Turns raw tactile frames into the binary (or grey) images the CAE is trained on.
 
     Args:
         size: Output side ``S`` in pixels.
         threshold: Grey level (0..255); pixels brighter than it become foreground.
+            ``None``: no binarisation, the masked grey image is the output.
         mask_radius: Radius of the circle mask as a fraction of ``S / 2``; pixels outside
             it are background.
         median_kernel: Side of the median filter, odd; 1 disables it.
@@ -61,12 +67,15 @@ class TactilePreprocessor:
             ``preprocess`` config group that feeds it.
     """
 
-    def __init__(self, *, size: int, threshold: int, mask_radius: float, median_kernel: int):
+    def __init__(
+        self, *, size: int, threshold: int | None, mask_radius: float, median_kernel: int
+    ):
         def check(ok: bool, name: str, key: str, value: object, rule: str) -> None:
             require(ok, f"{name} (preprocess.{key})", value, rule)
 
         check(isinstance(size, int) and size >= 8, "size", "image_size", size, "be an int >= 8")
-        check(0 <= threshold < 255, "threshold", "threshold", threshold, "lie in [0, 255)")
+        grey_or_level = threshold is None or 0 <= threshold < 255
+        check(grey_or_level, "threshold", "threshold", threshold, "be null or lie in [0, 255)")
         check(0 < mask_radius <= 1, "mask_radius", "mask_radius", mask_radius, "lie in (0, 1]")
         odd = isinstance(median_kernel, int) and median_kernel >= 1 and median_kernel % 2 == 1
         check(odd, "median_kernel", "image_median_kernel", median_kernel, "be an odd int >= 1")
@@ -85,7 +94,8 @@ class TactilePreprocessor:
             frame: ``(H, W, 3)`` uint8 RGB, or ``(H, W)`` uint8 grayscale.
 
         Returns:
-            ``(S, S)`` uint8 binary image: 0 or :data:`FOREGROUND`.
+            ``(S, S)`` uint8 binary image: 0 or :data:`FOREGROUND` (the masked grey
+            levels with ``threshold=None``).
         """
         if frame.dtype != np.uint8 or frame.ndim not in (2, 3):
             raise ValueError(
@@ -98,6 +108,8 @@ class TactilePreprocessor:
         resized = cv2.resize(square, (self.size, self.size), interpolation=cv2.INTER_LINEAR)
         gray = cv2.cvtColor(resized, cv2.COLOR_RGB2GRAY) if resized.ndim == 3 else resized
         masked = cv2.bitwise_and(gray, self.mask)
+        if self.threshold is None:
+            return masked if self.median_kernel == 1 else cv2.medianBlur(masked, self.median_kernel)
         if self.median_kernel == 1:
             return cv2.threshold(masked, self.threshold, FOREGROUND, cv2.THRESH_BINARY)[1]
         _, ones = cv2.threshold(masked, self.threshold, 1, cv2.THRESH_BINARY)
@@ -110,7 +122,7 @@ class TactilePreprocessor:
             frames: ``(N, H, W, 3)`` or ``(N, H, W)`` uint8.
 
         Returns:
-            ``(N, S, S)`` uint8 binary images.
+            ``(N, S, S)`` uint8 images, as :meth:`__call__` gives them.
         """
         out = np.empty((len(frames), self.size, self.size), dtype=np.uint8)
         for i, frame in enumerate(frames):
