@@ -81,6 +81,8 @@ def sweep_jobs(folder: Path) -> list[dict]:
     """Each job of a multirun: its stiffness, variant, demos folder and success rates."""
     jobs = []
     for job in find_jobs(folder):
+        if not job.evaluation:  # still running, or not evaluated
+            continue
         overrides = dict(o.split("=", 1) for o in job.overrides if "=" in o)
         jobs.append({
             "stiffness": job.results["config"]["robot"]["arm"]["translational_stiffness"],
