@@ -58,10 +58,9 @@ def test_grey_images_train_both_networks_and_drive_the_policy(folders_with_more,
     """``preprocess.threshold=null`` end to end: grey levels are preprocessed, the CAE and
     the BC network train on them, and the trained policy acts on a raw frame's grey image."""
     cfg = folders_with_more(
-        "preprocess.threshold=null", "data.num_demos=3", "data.num_cae_trials=2", "trainer=debug",
-        "logger=csv",
-        "encoder=cae_small", "encoder.max_epochs=1", "encoder.batch_size=8",
-        "policy.max_epochs=1", "policy.batch_size=8", "policy.chunk=4",
+        "preprocess.threshold=null", "data.num_demos=3", "data.num_cae_trials=2",
+        "trainer=debug", "logger=csv", "encoder=cae_small", "encoder.max_epochs=1",
+        "encoder.batch_size=8", "policy.max_epochs=1", "policy.batch_size=8", "policy.chunk=4",
     )
     results: dict = {"preprocess": STAGES["preprocess"].fn(cfg, tmp_path / "run", {})}
     demo = load_processed(results["preprocess"]["demos"]["path"])[0]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tactile_lfd.tactile import press_rig
-from tactile_lfd.tactile.renderer import SUBPIXEL
+from tactile_lfd.tactile.renderer import SUBPIXEL, _splat
 from tactile_lfd.tactile.schema import TactipConfig
 from tactile_lfd.tactile.sensor import TacTip
 
@@ -122,3 +122,18 @@ def test_render_matches_a_dense_float64_render_up_to_rounding(tactip, spread):
     dense = _dense_render(tactip.renderer, displacement).astype(int)
     assert np.abs(frame - dense).max() <= 1
     assert np.count_nonzero(frame != dense) <= 1e-4 * frame.size
+
+
+def test_the_compiled_splat_sums_as_np_add_at_bit_for_bit():
+    """Overlapping sprites (up to all pins on one pixel), float32: the same sums and roundings."""
+    rng = np.random.default_rng(0)
+    pins, reach, pixels = 40, 30, 50
+    index = rng.integers(0, pixels, (pins, reach))
+    sprites = rng.random((SUBPIXEL**2, reach), dtype=np.float32)
+    phase = rng.integers(0, SUBPIXEL**2, pins)
+    brightness = (255 * rng.random(pins)).astype(np.float32)
+    light = np.zeros(pixels, np.float32)
+    _splat(light, index, sprites, phase, brightness)
+    expected = np.zeros(pixels, np.float32)
+    np.add.at(expected, index.ravel(), (sprites[phase] * brightness[:, None]).ravel())
+    np.testing.assert_array_equal(light, expected)

@@ -27,8 +27,7 @@ from scipy.stats import mannwhitneyu
 
 from tactile_lfd.data.episode_io import EpisodeFile
 from tactile_lfd.report.jobs import find_jobs
-
-SIDES = ("left", "right")
+from tactile_lfd.sim.scene import SIDES
 
 
 def auc(negative: np.ndarray, positive: np.ndarray) -> float:
@@ -46,8 +45,8 @@ def episode_deflection(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """
     with EpisodeFile(path) as episode:
         t_pose, measured = episode.time("proprio"), episode.read("proprio")
-        at = np.minimum(np.searchsorted(episode.time("command"), t_pose),
-                        len(episode.time("command")) - 1)
+        t_command = episode.time("command")
+        at = np.minimum(np.searchsorted(t_command, t_pose), len(t_command) - 1)
         command = episode.read("command")[at]
         contact = []
         for side in SIDES:
