@@ -13,6 +13,15 @@ knock-off where it landed and whether it still touched the tips.
 A learned policy: ``--policy <run>/bc/policy.pt -- eval.agent=policy`` with the overrides of
 the run that trained it. Each step also records both tips' deepest taxel, so a summary says
 how hard the tips pressed when the object was first held and when it slipped.
+
+``--timeline`` also prints each episode's course, one line at every change of the
+scripted expert's phase (for other agents, of which tips touch the object: ``touch_L-``)
+and every 0.5 s: the tips' heights and gap, the object's position and lift, the
+tip-object contacts and the deepest taxels (millimetres), e.g. the expert on the slim
+marker with the arms:
+
+    python tools/trace_blind.py --episodes 2 --timeline -- eval.agent=expert robot=panda \
+        "eval.protocols=[unseen_objects]" "eval.objects=[marker]" tactile.width=64 tactile.height=64
 """
 
 from __future__ import annotations
@@ -34,9 +43,40 @@ from tactile_lfd.evaluation.schema import agent_kind  # noqa: E402
 from tactile_lfd.sim import load  # noqa: E402
 from tactile_lfd.sim.scene import SIDES  # noqa: E402
 
+TIMELINE_PERIOD = 0.5
+"""Seconds between the timeline's lines when nothing changes."""
 
-def trace_episode(cfg, spec, agent) -> dict:
-    """One episode's privileged trace, summarised."""
+
+def touching_sides(touch: list[bool]) -> str:
+    """``L``, ``R`` for the tips that touch the object, ``-`` for those that do not."""
+    return "".join("LR"[i] if touching else "-" for i, touching in enumerate(touch))
+
+
+def phase_of(agent, row: dict) -> str:
+    """The scripted expert's phase, or for other agents which tips touch the object."""
+    phase = getattr(getattr(agent, "demonstrator", None), "phase", None)
+    return phase.value if phase is not None else "touch_" + touching_sides(row["touch"])
+
+
+def timeline(rows: list[dict]) -> list[str]:
+    """The lines of an episode's course (module docstring): millimetres, seconds."""
+    lines, last_phase, last_t = [], None, -np.inf
+    for r in rows:
+        if r["phase"] == last_phase and r["t"] < last_t + TIMELINE_PERIOD - 1e-9:
+            continue
+        last_phase, last_t = r["phase"], r["t"]
+        z, obj = (v * 1e3 for v in r["tip_z"]), [v * 1e3 for v in r["obj"]]
+        lines.append(
+            "t={:5.2f} {:14s} tips z {:5.1f} {:5.1f} gap {:5.1f} | object {:6.1f} {:6.1f} {:5.1f} "
+            "lift {:5.1f} | contacts {} depth {:.2f} {:.2f}".format(
+                r["t"], r["phase"], *z, r["gap"] * 1e3, *obj, r["lift"] * 1e3,
+                touching_sides(r["touch"]),
+                *(d * 1e3 for d in r["depth"])))
+    return lines
+
+
+def trace_episode(cfg, spec, agent, with_timeline: bool = False) -> dict:
+    """One episode's privileged trace, summarised (with its ``timeline`` lines if asked)."""
     env = load(spec.task, seed=spec.seed, tactile=cfg.tactile, robot=cfg.robot, **spec.settings)
     rows: list[dict] = []
 
@@ -56,6 +96,7 @@ def trace_episode(cfg, spec, agent) -> dict:
             "held": env.task.is_held(physics),
             "uncertainty": env.task.rig.summary() if env.task.rig is not None else None,
         })
+        rows[-1]["phase"] = phase_of(agent, rows[-1])
 
     agent.start_episode(spec.index)
     rollout(env, agent, seed=spec.seed, on_step=on_step)
@@ -101,6 +142,8 @@ def trace_episode(cfg, spec, agent) -> dict:
                 "regrasped": any(r["held"] for r in later[later.index(low):]),
             }
     summary["max_lift_mm"] = round(max(r["lift"] for r in rows) * 1e3, 1)
+    if with_timeline:
+        summary["timeline"] = timeline(rows)
     return summary
 
 
@@ -111,14 +154,18 @@ def main() -> None:
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--policy", type=Path, default=None,
                         help="a trained policy file (bc/policy.pt), for eval.agent=policy")
+    parser.add_argument("--timeline", action="store_true",
+                        help="print each episode's course (module docstring)")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args()
     cfg = compose([*args.overrides, f"eval.episodes={args.episodes}"])
     agent = AGENTS[agent_kind(cfg).value](cfg, args.policy)
     out = []
     for spec in plan(cfg):
-        summary = trace_episode(cfg, spec, agent)
-        print(json.dumps(summary), flush=True)
+        summary = trace_episode(cfg, spec, agent, args.timeline)
+        for line in summary.get("timeline", []):
+            print(line)
+        print(json.dumps({k: v for k, v in summary.items() if k != "timeline"}), flush=True)
         out.append(summary)
     if args.json is not None:
         args.json.write_text(json.dumps(out, indent=1))
