@@ -58,3 +58,26 @@ def test_no_lag_tells_nothing_and_an_empty_folder_is_an_error(tmp_path):
     with pytest.raises(FileNotFoundError, match="no episode files"):
         pose_leak.folder_leak(tmp_path / "empty")
     assert pose_leak.auc(np.array([0.0, 1.0]), np.array([2.0, 3.0])) == 1.0
+
+
+def sweep_job(variant: str, stiffness: float, seed: int, initial: float) -> dict:
+    """A job as ``sweep_jobs`` reads it from a multirun."""
+    return {"variant": variant, "stiffness": stiffness, "seed": seed, "demos": "unused",
+            "success": {"initial_pose": initial, "unseen_objects": 0.5}}
+
+
+def test_the_sweep_pools_each_variants_seeds_per_stiffness_and_plots_them(tmp_path):
+    jobs = [sweep_job("proposed", 500.0, seed, rate) for seed, rate in enumerate([0.1, 0.0, 0.2])]
+    jobs += [sweep_job("proposed", 2000.0, 0, 0.35), sweep_job("proprio_only", 500.0, 1, 0.05)]
+    found = pose_leak.pooled(jobs)
+    assert list(found) == [("proposed", "initial_pose"), ("proposed", "unseen_objects"),
+                           ("proprio_only", "initial_pose"), ("proprio_only", "unseen_objects")]
+    assert found["proposed", "initial_pose"] == {
+        500.0: {"mean": pytest.approx(0.1), "min": 0.0, "max": 0.2, "seeds": 3},
+        2000.0: {"mean": 0.35, "min": 0.35, "max": 0.35, "seeds": 1},
+    }
+    assert found["proprio_only", "initial_pose"] == {
+        500.0: {"mean": 0.05, "min": 0.05, "max": 0.05, "seeds": 1}}
+    leaks = {500.0: {"auc": 0.6}, 2000.0: {"auc": 0.56}}
+    pose_leak.plot_sweep(jobs, leaks, tmp_path / "sweep.png")
+    assert (tmp_path / "sweep.png").stat().st_size > 10_000

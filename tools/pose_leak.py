@@ -11,8 +11,9 @@ a contact detector (0.5: it tells nothing; 1: it separates them perfectly).
     python tools/pose_leak.py --sweep <multirun dir> [--figure out.png]
 
 ``--sweep`` reads a multirun's jobs (``results.json`` and the Hydra overrides, as the
-report does: each job's stiffness, ``variant``, demos' folder and evaluation) and plots
-each variant's success against the arm's stiffness, beside the deflection's AUC there.
+report does: each job's stiffness, ``variant``, seed, demos' folder and evaluation) and
+plots each variant's success against the arm's stiffness (the mean and range of its
+seeds), beside the deflection's AUC there.
 """
 
 from __future__ import annotations
@@ -77,7 +78,7 @@ def folder_leak(folder: Path) -> dict[str, float]:
 
 
 def sweep_jobs(folder: Path) -> list[dict]:
-    """Each job of a multirun: its stiffness, variant, demos folder and success rates."""
+    """Each job of a multirun: its stiffness, variant, seed, demos folder and success rates."""
     jobs = []
     for job in find_jobs(folder):
         if not job.evaluation:  # still running, or not evaluated
@@ -86,28 +87,50 @@ def sweep_jobs(folder: Path) -> list[dict]:
         jobs.append({
             "stiffness": job.results["config"]["robot"]["arm"]["translational_stiffness"],
             "variant": overrides.get("variant", "proposed"),
+            "seed": job.results["config"]["seed"],
             "demos": job.results["collect"]["demos_dir"],
             "success": {p: e["success_rate"] for p, e in job.evaluation.items()},
         })
     return jobs
 
 
+def pooled(jobs: list[dict]) -> dict[tuple[str, str], dict[float, dict]]:
+    """Each (variant, protocol)'s success at each stiffness over its seeds.
+
+    Returns:
+        ``{(variant, protocol): {stiffness: {"mean", "min", "max", "seeds"}}}``, rates in
+        [0, 1]; ``seeds`` is how many jobs (seeds) the stiffness has.
+    """
+    rates: dict[tuple[str, str], dict[float, list[float]]] = defaultdict(lambda: defaultdict(list))
+    for job in jobs:
+        for protocol, rate in job["success"].items():
+            rates[job["variant"], protocol][job["stiffness"]].append(rate)
+    return {
+        key: {k: {"mean": float(np.mean(r)), "min": min(r), "max": max(r), "seeds": len(r)}
+              for k, r in sorted(by_k.items())}
+        for key, by_k in sorted(rates.items())
+    }
+
+
 def plot_sweep(jobs: list[dict], leaks: dict[float, dict], figure: Path) -> None:
-    """Success per variant and protocol against stiffness, beside the deflection's AUC."""
+    """Success per variant and protocol against stiffness, beside the deflection's AUC.
+
+    Each point is the seeds' mean, its bar their range.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, (ax, leak_ax) = plt.subplots(1, 2, figsize=(10, 4))
-    series = defaultdict(list)
-    for job in jobs:
-        for protocol, rate in job["success"].items():
-            series[job["variant"], protocol].append((job["stiffness"], rate))
-    for (variant, protocol), points in sorted(series.items()):
-        k, rate = zip(*sorted(points), strict=True)
-        ax.plot(k, np.array(rate) * 100, "o-", label=f"{variant}, {protocol}")
-    ax.set(xlabel="translational stiffness (N/m)", ylabel="success (%)", ylim=(-5, 105),
-           title="closed-loop success")
+    for (variant, protocol), by_k in pooled(jobs).items():
+        k = np.array(list(by_k))
+        mean, low, high = (100 * np.array([v[s] for v in by_k.values()])
+                           for s in ("mean", "min", "max"))
+        seeds = max(v["seeds"] for v in by_k.values())
+        ax.errorbar(k, mean, yerr=[mean - low, high - mean], fmt="o-", capsize=3,
+                    label=f"{variant}, {protocol} ({seeds} seeds)")
+    ax.set(xlabel="translational stiffness (N/m)", ylabel="success (%, seeds' mean and range)",
+           ylim=(-5, 105), title="closed-loop success")
     ax.legend(fontsize=8)
     k = sorted(leaks)
     leak_ax.plot(k, [leaks[s]["auc"] for s in k], "s-", color="k")
@@ -137,11 +160,12 @@ def main() -> None:
         for k in sorted(leaks):
             v = leaks[k]
             print(f"| {k:g} | {v['free_mm']:.2f} | {v['contact_mm']:.2f} | {v['auc']:.3f} |")
-        print("\n| variant | stiffness (N/m) | " + " | ".join(jobs[0]["success"]) + " |")
-        print("|---|---:|" + "---:|" * len(jobs[0]["success"]))
-        for job in sorted(jobs, key=lambda j: (j["variant"], j["stiffness"])):
-            rates = " | ".join(f"{100 * r:.0f} %" for r in job["success"].values())
-            print(f"| {job['variant']} | {job['stiffness']:g} | {rates} |")
+        protocols = list(jobs[0]["success"])
+        print("\n| variant | stiffness (N/m) | seed | " + " | ".join(protocols) + " |")
+        print("|---|---:|---:|" + "---:|" * len(protocols))
+        for job in sorted(jobs, key=lambda j: (j["variant"], j["stiffness"], j["seed"])):
+            rates = " | ".join(f"{100 * job['success'][p]:.0f} %" for p in protocols)
+            print(f"| {job['variant']} | {job['stiffness']:g} | {job['seed']} | {rates} |")
         if args.figure:
             plot_sweep(jobs, leaks, args.figure)
     for folder in args.folders:
