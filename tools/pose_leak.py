@@ -153,7 +153,8 @@ def main() -> None:
     out: dict = {}
     if args.sweep:
         jobs = sweep_jobs(args.sweep)
-        leaks = {job["stiffness"]: folder_leak(Path(job["demos"])) for job in jobs}
+        demos = {job["stiffness"]: job["demos"] for job in jobs}  # one folder per stiffness
+        leaks = {k: folder_leak(Path(folder)) for k, folder in demos.items()}
         out = {"jobs": jobs, "leak": {str(k): v for k, v in leaks.items()}}
         print("| stiffness (N/m) | deflection free (mm) | in contact (mm) | AUC |")
         print("|---:|---:|---:|---:|")

@@ -12,8 +12,8 @@ Speed: the background (window, vignetting, noise) is precomputed; pins are splat
 float32 from a bank of pre-blurred sprites at ``SUBPIXEL x SUBPIXEL`` sub-pixel phases by
 one compiled loop (:func:`_splat`, numba: each pin's sprite times its brightness added
 pixel by pixel, pin after pin, the order and float32 roundings of the ``np.add.at`` it
-replaced, so every frame is bit-identical; in a scratch timing at 640x480, 2.4x faster
-than the gather, product and ``np.add.at``) into a reused buffer covering only the box of
+replaced, so every frame is bit-identical; its speed-up: docs/BENCHMARKS.md, "The
+compiled splat") into a reused buffer covering only the box of
 rows and columns the sprites reach (366 x 366 pixels of a 640x480 frame at rest), and that
 box alone is added to a copy of the background with saturating ``cv2.add``; an undeformed
 sensor's frame is a copy of the reference. The splat's indices (a megabyte at 640x480) are
