@@ -9,10 +9,15 @@ checkout (``PYTHONPATH``), so the baseline may be any earlier commit, e.g.
 ``git worktree add --detach /tmp/base edbf3ac``.
 
     python benchmarks/bench_eval_versions.py --policy PATH --baseline DIR [--rounds 2] \
-        [override ...] [--tiny]
+        [--this-overrides "override ..."] [override ...] [--tiny]
+
+``--this-overrides``: overrides of this checkout's evaluation only, which give it the
+baseline's task where a default changed between the two (e.g. ``task/uncertainty=none``
+against a baseline before simulation revision 3); ``same episodes`` then says whether they
+do.
 
 ``--tiny``: a policy that holds still (``bench_eval.holding_policy``), this checkout as
-its own baseline, one 0.5 s episode.
+its own baseline, one 0.5 s episode (``--this-overrides`` set to a default's value).
 """
 
 from __future__ import annotations
@@ -30,7 +35,8 @@ from common import parse, save
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY_ARGS = {"rounds": 1, "overrides": ["eval.episodes=1", "eval.time_limit=0.5",
-                                        "eval.protocols=[initial_pose]", "eval.workers=1"]}
+                                        "eval.protocols=[initial_pose]", "eval.workers=1"],
+             "this_overrides": "eval.keep_latents=true"}  # the default: the path, same episodes
 SNIPPET = """
 import json, sys, tempfile, time
 from pathlib import Path
@@ -62,12 +68,13 @@ def evaluation(checkout: Path, policy: Path, overrides: list[str]) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def compare(baseline: Path, policy: Path, overrides: list[str], rounds: int) -> dict:
+def compare(baseline: Path, policy: Path, overrides: list[str], rounds: int,
+            this_overrides: list[str]) -> dict:
     """Both checkouts' evaluations, interleaved ``rounds`` times."""
     runs: dict[str, list[dict]] = {"baseline": [], "this": []}
     for _ in range(rounds):
         runs["baseline"].append(evaluation(baseline, policy, overrides))
-        runs["this"].append(evaluation(ROOT, policy, overrides))
+        runs["this"].append(evaluation(ROOT, policy, overrides + this_overrides))
     walls = {name: float(np.median([r["wall_s"] for r in done])) for name, done in runs.items()}
     reference = runs["baseline"][0]["episodes"]
     return {
@@ -81,7 +88,8 @@ def compare(baseline: Path, policy: Path, overrides: list[str], rounds: int) -> 
     }
 
 
-def markdown(result: dict, baseline: str, overrides: list[str], rounds: int) -> str:
+def markdown(result: dict, baseline: str, overrides: list[str], rounds: int,
+             this_overrides: list[str]) -> str:
     """The comparison as a Markdown table."""
     rates = "; ".join(
         f"{name}: " + ", ".join(f"{p} {n}" for p, n in s.items())
@@ -90,7 +98,8 @@ def markdown(result: dict, baseline: str, overrides: list[str], rounds: int) -> 
     return "\n".join([
         f"Evaluation of one policy, {result['episodes']} episodes ({result['steps']:,} control "
         f"steps), median of {rounds} interleaved rounds; overrides: "
-        f"{' '.join(overrides) or 'none'}",
+        f"{' '.join(overrides) or 'none'}"
+        + (f"; this checkout also: {' '.join(this_overrides)}" if this_overrides else ""),
         "",
         "| checkout | wall | speed-up | same episodes |",
         "|---|---:|---:|---|",
@@ -108,6 +117,8 @@ def main() -> None:
     parser.add_argument("--policy", type=Path, help="a trained policy (bc/policy.pt)")
     parser.add_argument("--baseline", type=Path, help="the other checkout's root")
     parser.add_argument("--rounds", type=int, default=2, help="interleaved rounds")
+    parser.add_argument("--this-overrides", default="",
+                        help="space-separated overrides of this checkout's evaluation only")
     args = parse(parser, TINY_ARGS)
     with tempfile.TemporaryDirectory() as tmp:
         if args.tiny:
@@ -119,12 +130,13 @@ def main() -> None:
             holding_policy(compose(args.overrides)).save(args.policy)
         if args.policy is None or args.baseline is None:
             parser.error("--policy and --baseline are needed (or --tiny)")
+        this_overrides = args.this_overrides.split()
         result = compare(args.baseline.resolve(), args.policy.resolve(), args.overrides,
-                         args.rounds)
+                         args.rounds, this_overrides)
     label = args.baseline.name if not args.tiny else "this checkout"
     save("eval_versions", {**result, "baseline": str(args.baseline), "policy": str(args.policy),
-                           "overrides": args.overrides},
-         markdown(result, label, args.overrides, args.rounds), args.tiny)
+                           "overrides": args.overrides, "this_overrides": this_overrides},
+         markdown(result, label, args.overrides, args.rounds, this_overrides), args.tiny)
 
 
 if __name__ == "__main__":

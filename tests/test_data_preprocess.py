@@ -15,7 +15,8 @@ from tactile_lfd.data.preprocess import preprocess_dataset
 from tactile_lfd.data.processed import load_processed, read_info, save_processed
 from tactile_lfd.data.schema import PreprocessConfig
 from tactile_lfd.tactile.features import TactileFeatures
-from tactile_lfd.tactile.preprocess import TactilePreprocessor
+from tactile_lfd.tactile.preprocess import FOREGROUND, TactilePreprocessor
+from tactile_lfd.tactile.ssim import SSIMReference
 from tactile_lfd.testing.synthetic import damage_frame, pose_trajectory, synthetic_episode
 
 CFG = PreprocessConfig(image_size=32, chunk_frames=4, command_lead=0.0)  # the paper alignment
@@ -177,3 +178,31 @@ def test_episode_with_unreadable_frames_is_skipped_and_reported(src, tmp_path):
     assert [e.name for e in load_processed(path)] == ["demo_0000"]
     (skipped,) = read_info(path)["skipped"]
     assert skipped["file"] == "demo_0001.h5" and "'tactile_right': unreadable" in skipped["problem"]
+
+
+@pytest.mark.parametrize("threshold", [128, None], ids=["binary", "grey"])
+def test_a_repeated_frame_gets_the_features_it_got_before(src, threshold):
+    """Control-time features keep a sensor's last frame's: frames that repeat, on one side
+    or both, and a frame that comes back later, get the features computed from scratch."""
+    cfg = dataclasses.replace(CFG, threshold=threshold)
+    raw = read_episode(src.path("demo_0000"))
+    left, right = raw.streams["tactile_left"].value, raw.streams["tactile_right"].value
+    order = [(0, 0), (3, 0), (3, 0), (3, 5), (0, 5), (7, 7), (7, 7)]
+    features = TactileFeatures.from_config(cfg)
+    pipeline = TactilePreprocessor(size=cfg.image_size, threshold=threshold,
+                                   mask_radius=cfg.mask_radius,
+                                   median_kernel=cfg.image_median_kernel)
+    first = [pipeline(left[0]), pipeline(right[0])]
+    references = [SSIMReference(f, data_range=FOREGROUND, win_size=cfg.ssim_window)
+                  for f in first]
+    for i, j in order:
+        images, ssim = features(left[i], right[j])
+        for side, frame in enumerate((left[i], right[j])):
+            want = pipeline(frame)
+            scale = 1 if threshold is not None else np.float32(FOREGROUND)
+            expected = (want > 0).astype(np.uint8) if threshold is not None else want / scale
+            np.testing.assert_array_equal(images[side], expected)
+            assert ssim[side] == np.float32(references[side].score(want))
+    features.reset()  # a new episode: new references, nothing kept
+    images, ssim = features(left[7], right[7])
+    np.testing.assert_array_equal(ssim, [1.0, 1.0])

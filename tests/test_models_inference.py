@@ -1,12 +1,14 @@
-"""The policy's inference-only encoder path: the plain path's numbers, faster."""
+"""The policy's inference-only paths (encoder, head): the plain path's numbers, faster."""
 
 import copy
 
 import numpy as np
+import pytest
 import torch
 from hydra.utils import instantiate
 
 from tactile_lfd.models.cae import ConvAutoencoder, InferenceEncoder, unit_input
+from tactile_lfd.models.inference import FrozenGraph
 from tactile_lfd.models.policy import Policy
 from tactile_lfd.testing.toy_data import toy_episodes
 
@@ -94,3 +96,44 @@ def test_policy_acts_the_same_on_either_path(compose_cfg):
             for t in range(4)
         ]
     np.testing.assert_allclose(actions[True], actions[False], rtol=0, atol=1e-6)
+
+
+def eager_head(net, inputs):
+    with torch.no_grad():
+        return net.decode(net(*inputs), inputs[2])
+
+
+@pytest.mark.parametrize("variant", ["proposed", "flatten", "proprio_only"])
+def test_the_frozen_head_gives_the_eager_heads_numbers_bit_for_bit(compose_cfg, variant):
+    """The head's graph is only frozen (not optimised), so it rounds as the eager head; it
+    follows in-place changes of the normalisers (buffers) as of the weights."""
+    cfg = compose_cfg("encoder=cae_small", f"variant={variant}", values={"policy.chunk": 4})
+    torch.manual_seed(0)
+    policy = Policy.from_config(cfg, instantiate(cfg.encoder.net))
+    net, head = policy.net, policy.inference_head
+    latents = torch.randn(1, 2, *policy.encoder.latent_shape) if net.uses_tactile else \
+        torch.zeros(1, 0)
+    for step in range(3):
+        inputs = (latents + step, torch.rand(1, 2), torch.randn(1, 12))
+        out = head(*inputs)
+        assert out.shape == (1, 4, 12) and out.is_inference()
+        assert torch.equal(out, eager_head(net, inputs))
+    net.proprio_norm.mean.add_(0.5)
+    assert torch.equal(head(*inputs), eager_head(net, inputs))
+    assert not torch.equal(head(*inputs), out)
+
+
+def test_a_module_in_training_or_with_forward_hooks_runs_eagerly():
+    """A frozen graph would skip the hooks (the saliency stage captures the BC network's
+    inputs with one) and train-mode behaviour: either takes the plain path."""
+    torch.manual_seed(0)
+    module = torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.Dropout(0.5)).eval()
+    graph, x = FrozenGraph(module), torch.randn(2, 3)
+    seen = []
+    handle = module[0].register_forward_hook(lambda m, args, out: seen.append(out))
+    assert torch.equal(graph(x), module[0](x)) and len(seen) == 2  # the graph's call, ours
+    handle.remove()
+    frozen = graph(x)
+    assert graph._graph is not None and len(seen) == 2 and torch.equal(frozen, module(x))
+    module.train()
+    assert not torch.equal(graph(x), frozen)  # dropout: the eager module in training mode

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import warnings
-from collections.abc import Hashable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import torch
 from hydra.utils import instantiate
@@ -17,6 +15,7 @@ from tactile_lfd.models.checkpoints import (
     load_weights,
     net_weights,
 )
+from tactile_lfd.models.inference import FrozenGraph
 from tactile_lfd.models.layers import conv_stack, halvings
 
 
@@ -105,67 +104,30 @@ class _UnitEncode(nn.Module):
         return self.encoder.encode(unit_input(images))
 
 
-class InferenceEncoder:
+class InferenceEncoder(FrozenGraph):
     """The encoder half of a CAE for inference only: tactile images -> latent maps.
 
-    On the CPU, ``unit_input`` and the encoder's conv layers are traced into one
-    TorchScript graph, frozen (``torch.jit.freeze``: the weights become constants) and
-    optimised for inference (``torch.jit.optimize_for_inference``: oneDNN convolutions on
-    pre-packed weights, in-place ReLUs, one layout conversion in and one out), and run
-    under ``torch.inference_mode``. The decoder is never run. Its output equals
+    A :class:`~tactile_lfd.models.inference.FrozenGraph` of ``unit_input`` and the
+    encoder's conv layers, optimised for inference (``torch.jit.optimize_for_inference``:
+    oneDNN convolutions on pre-packed weights, in-place ReLUs, one layout conversion in and
+    one out). The decoder is never run. Its output equals
     ``encoder.encode(unit_input(images))`` bit for bit on this project's CPUs
     (``tests/test_models_inference.py`` checks it to 1e-6; ``benchmarks/bench_policy.py``
     reports whether they are identical), in 1.1-1.15x less time at 256 px
-    (docs/BENCHMARKS.md).
-
-    The frozen graph is built on the first call, and again whenever the encoder's weights
-    change (in place, as ``load_state_dict`` does, or by moving it to another device or
-    dtype): it is keyed by each weight's device, dtype, storage and version counter, and
-    by the images' dtype (the trace keeps :func:`unit_input`'s branch for it). On
-    other devices (CUDA), with ``frozen=False`` or in training mode, it runs
-    ``encoder.encode`` under ``torch.inference_mode`` instead (the plain path).
+    (docs/BENCHMARKS.md). The graph is rebuilt when the encoder's weights or the images'
+    dtype change (the trace keeps :func:`unit_input`'s branch for it); on CUDA, with
+    ``frozen=False`` or in training mode it runs ``encoder.encode`` under
+    ``torch.inference_mode`` instead (the plain path).
 
     Args:
         encoder: Module with ``encode(images (B, 1, S, S) in [0, 1]) -> (B, C, L, L)``
             whose ``encode`` can be traced (the conv stack of :class:`ConvAutoencoder`).
         frozen: Use the frozen graph on the CPU (``False``: always the plain path).
+
+    Call it with binary ``images`` ``(B, 1, S, S)`` of an integer dtype, or grey levels in
+    ``[0, 1]``; it returns latents ``(B, C, L, L)`` as inference tensors.
     """
 
     def __init__(self, encoder: nn.Module, frozen: bool = True) -> None:
-        self.encoder, self.frozen = encoder, frozen
-        self._graph: torch.jit.ScriptModule | None = None
-        self._key: Hashable = None
-
-    def __call__(self, images: torch.Tensor) -> torch.Tensor:
-        """Latents ``(B, C, L, L)`` of binary ``images`` ``(B, 1, S, S)``.
-
-        Args:
-            images: As :func:`unit_input` takes them: binary of an integer dtype, or grey
-                levels in ``[0, 1]``.
-
-        Returns:
-            Inference tensors (no autograd).
-        """
-        with torch.inference_mode():
-            if not self.frozen or images.device.type != "cpu" or self.encoder.training:
-                return self.encoder.encode(unit_input(images))
-            return self._frozen_graph(images)(images)
-
-    def _frozen_graph(self, example: torch.Tensor) -> torch.jit.ScriptModule:
-        """The frozen graph of the current weights (traced on ``example``)."""
-        key = (example.dtype, *(  # the trace keeps unit_input's branch for this dtype
-            (p.device, p.dtype, p.data_ptr(), p._version) for p in self.encoder.parameters()
-        ))
-        if self._graph is None or key != self._key:
-            with warnings.catch_warnings():
-                # torch 2.13 marks TorchScript deprecated; torch.compile takes tens of
-                # seconds to build and runs slower on these CPUs (docs/BENCHMARKS.md)
-                warnings.simplefilter("ignore", DeprecationWarning)
-                traced = torch.jit.trace(_UnitEncode(self.encoder).eval(), example)
-                self._graph = torch.jit.optimize_for_inference(torch.jit.freeze(traced))
-            self._key = key
-        return self._graph
-
-    def __getstate__(self) -> dict[str, Any]:
-        """Copies and pickles hold the encoder only: they build their own graph."""
-        return {**self.__dict__, "_graph": None, "_key": None}
+        super().__init__(_UnitEncode(encoder).eval(), optimize=True, frozen=frozen)
+        self.encoder = encoder

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import functools
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ from tactile_lfd.models.checkpoints import (
     load_weights,
     plain_config,
 )
+from tactile_lfd.models.inference import FrozenGraph
 from tactile_lfd.models.tactile_stream import LiveTactile
 
 POLICY_FORMAT = "tactile_lfd.policy/1"
@@ -89,7 +91,9 @@ class Policy(nn.Module):
     sensor's image of the step before keeps its latents (the encoder is deterministic;
     :attr:`keep_latents`), the others are encoded two at a time (as one step encodes its two
     images: CPU convolutions may round differently at other batch sizes), and the head runs
-    on one step at a time.
+    on one step at a time. Both run as frozen graphs on the CPU
+    (:class:`~tactile_lfd.models.inference.FrozenGraph`): the head's is the eager head's
+    arithmetic without its per-call Python, so its numbers are the same.
 
     Args:
         encoder: Module with ``encode(images (B, 1, S, S)) -> (B, C, L, L)``; :meth:`act`
@@ -117,6 +121,8 @@ class Policy(nn.Module):
         self.encoder, self.net, self.tactile = encoder, net, tactile
         # what act encodes with: the encoder half only, frozen for inference on the CPU
         self.inference_encoder = InferenceEncoder(encoder)
+        # and the head with it: one step's fusion, head and decoding, frozen (same numbers)
+        self.inference_head = FrozenGraph(_DecodedHead(net).eval())
         self.ensemble_decay = float(ensemble_decay)
         self.config = dict(config or {})
         self.keep_latents = True
@@ -261,8 +267,7 @@ class Policy(nn.Module):
             step_latents = torch.zeros(1, 0, device=device)
             if latents is not None:
                 step_latents, step_ssim = memory.tactile.step(latents[b][None], step_ssim)
-            predicted = self.net(step_latents, step_ssim, step_proprio)
-            chunks[b] = self.net.decode(predicted, step_proprio)[0].cpu().numpy()
+            chunks[b] = self.inference_head(step_latents, step_ssim, step_proprio)[0].cpu().numpy()
         return chunks
 
     def _latents(self, images: np.ndarray, memories: Sequence[EpisodeMemory]) -> torch.Tensor:
@@ -298,16 +303,41 @@ class Policy(nn.Module):
         return torch.stack(out)
 
 
+class _DecodedHead(nn.Module):
+    """``net.decode(net(latents, ssim, proprio), proprio)`` as one module, to be traced."""
+
+    def __init__(self, net: BCNet) -> None:
+        super().__init__()
+        self.net = net
+
+    def forward(self, latents: torch.Tensor, ssim: torch.Tensor, proprio: torch.Tensor
+                ) -> torch.Tensor:
+        """:meth:`BCNet.forward`'s inputs -> ``(B, K, 12)`` metric commands."""
+        return self.net.decode(self.net(latents, ssim, proprio), proprio)
+
+
 def temporal_ensemble(chunks: deque[np.ndarray], chunk: np.ndarray, decay: float) -> np.ndarray:
     """Add this step's ``(K, 12)`` chunk to ``chunks``; the ensembled ``(12,)`` command now.
 
     See :class:`Policy` (temporal ensembling).
     """
     chunks.appendleft(chunk)
-    ages = np.arange(len(chunks))
-    predictions = np.stack([c[age] for c, age in zip(chunks, ages, strict=True)])
+    weights, total = ensemble_weights(len(chunks), decay)
+    predictions = np.array([c[age] for age, c in enumerate(chunks)])
+    return (weights @ predictions / total).astype(np.float32)
+
+
+@functools.lru_cache(maxsize=256)
+def ensemble_weights(count: int, decay: float) -> tuple[np.ndarray, float]:
+    """The ``(count,)`` weights of chunks aged ``0 .. count - 1`` steps, and their sum.
+
+    ``exp(decay * (age - oldest age))`` (read-only: they are cached, one step of every
+    episode asks for them).
+    """
+    ages = np.arange(count)
     weights = np.exp(decay * (ages - ages[-1]))
-    return (weights @ predictions / weights.sum()).astype(np.float32)
+    weights.flags.writeable = False
+    return weights, weights.sum()
 
 
 def read_policy_file(path: str | Path) -> dict[str, Any]:

@@ -51,7 +51,10 @@ class TactileFeatures:
         self.ssim_window = ssim_window
         self.dtype = np.dtype(np.uint8 if threshold is not None else np.float32)
         """The images' dtype: uint8 ``{0, 1}`` (binary), float32 in ``[0, 1]`` (grey)."""
-        self._references: list[SSIMReference] | None = None
+        self._references: list[SSIMReference | None] = [None, None]
+        self._last: list[tuple[np.ndarray, np.ndarray, float] | None] = [None, None]
+        """Per sensor: its last raw frame, that frame's image and SSIM (an equal frame
+        has equal features: the pipeline is deterministic)."""
 
     @classmethod
     def from_config(cls, cfg: Any) -> TactileFeatures:
@@ -66,7 +69,7 @@ class TactileFeatures:
 
     def reset(self) -> None:
         """Start a new episode: the next frames become the SSIM references."""
-        self._references = None
+        self._references, self._last = [None, None], [None, None]
 
     def __call__(self, left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Features of one control step.
@@ -107,16 +110,24 @@ class TactileFeatures:
         )
         # frame by frame, so each binary image is still in the CPU cache for its SSIM
         for i, frames in enumerate(zip(left, right, strict=True)):
-            binary = [self.pipeline(frame) for frame in frames]
-            if self._references is None:
-                self._references = [
-                    SSIMReference(b, data_range=FOREGROUND, win_size=self.ssim_window)
-                    for b in binary
-                ]
-            for side, (b, reference) in enumerate(zip(binary, self._references, strict=True)):
-                ssim[i, side] = reference.score(b)
-                if self.dtype == np.uint8:
-                    cv2.threshold(b, 0, 1, cv2.THRESH_BINARY, dst=images[i, side])  # to {0, 1}
-                else:
-                    np.divide(b, np.float32(FOREGROUND), out=images[i, side])  # to [0, 1]
+            for side, frame in enumerate(frames):
+                last = self._last[side]
+                if last is None or not np.array_equal(frame, last[0]):
+                    last = self._last[side] = (frame.copy(), *self._features(frame, side))
+                images[i, side], ssim[i, side] = last[1], last[2]
         return images, ssim
+
+    def _features(self, frame: np.ndarray, side: int) -> tuple[np.ndarray, float]:
+        """The image ``(S, S)`` of :attr:`dtype` and the SSIM of one sensor's raw frame.
+
+        The episode's first frame of each sensor becomes its SSIM reference.
+        """
+        binary = self.pipeline(frame)
+        if self._references[side] is None:
+            self._references[side] = SSIMReference(
+                binary, data_range=FOREGROUND, win_size=self.ssim_window
+            )
+        score = self._references[side].score(binary)
+        if self.dtype == np.uint8:
+            return cv2.threshold(binary, 0, 1, cv2.THRESH_BINARY)[1], score  # to {0, 1}
+        return np.divide(binary, np.float32(FOREGROUND)), score  # to [0, 1]
