@@ -35,6 +35,7 @@ TITLES = {
     "gpu": "`experiment=paper` on a GPU (issue 18)",
     "pipeline": "The whole run, `python run.py` (issue 5)",
     "growth": "How each stage's cost grows with its work (issue 18)",
+    "video": "An evaluation video's frame in software GL (issue 18)",
     "mujoco": "MuJoCo 4.0.1 against 4.1.0: the env step and the whole run (issue 11)",
 }
 HEADER = (

@@ -26,11 +26,12 @@ class FrozenGraph:
     The graph is traced on the first call and again whenever the module's weights or
     buffers change (in place, as ``load_state_dict`` or fitting a normaliser does, or by
     moving the module to another device or dtype) or the inputs' shapes or dtypes do (a
-    trace keeps the branches its example took): it is keyed by each tensor's device,
-    dtype, storage and version counter. On other devices (CUDA), with ``frozen=False``, or
-    with any of the module's submodules in training mode or holding forward hooks (which a
-    frozen graph would not call, e.g. the saliency stage's capture of the BC network's
-    inputs), it calls the module itself (the plain path).
+    trace keeps the branches its example took): it is keyed by each tensor's storage,
+    dtype and version counter (a move to another device gives new storage). On other
+    devices (CUDA), with ``frozen=False``, or with any of the module's submodules in
+    training mode or holding forward hooks (which a frozen graph would not call, e.g. the
+    saliency stage's capture of the BC network's inputs), it calls the module itself (the
+    plain path).
 
     Args:
         module: The module to run; its ``forward`` must be traceable.

@@ -12,7 +12,10 @@
   <visual>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.6 0.6 0.6" specular="0.1 0.1 0.1"/>
     <global offwidth="1280" offheight="960"/>
-    <quality shadowsize="2048"/>
+    <!-- the scene camera only (videos, the gym render): a 1024 shadow map looks as 2048 at
+         320x240 and 640x480 (only shadow edges differ) and a video frame renders 1.35x as
+         fast on one core in software GL (benchmarks/bench_video.py) -->
+    <quality shadowsize="1024"/>
   </visual>
 
   <asset>
