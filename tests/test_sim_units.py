@@ -61,6 +61,24 @@ def test_video_frame_puts_tactile_frames_beside_the_scene(tmp_path):
         video.render_scene(env.physics, camera="side")
 
 
+def test_a_kept_camera_renders_what_a_new_camera_per_image_does():
+    env = sim.load("pinch_grasp", seed=0, tactile={"width": 40, "height": 30})
+    env.reset()
+    kept = env.physics.camera("scene", 320, 240)
+    assert env.physics.camera("scene", 320, 240) is kept
+    assert env.physics.camera("scene", 160, 120) is not kept
+    geom = env.physics.model.name2id("object", "geom")
+    for _ in range(3):  # the scene moves between frames
+        frame = video.render_scene(env.physics, 320, 240, outline="object")
+        plain = env.physics.render(240, 320, camera_id="scene")  # dm_control: a new camera
+        segments = env.physics.render(240, 320, camera_id="scene", segmentation=True)
+        # the outline pass reuses the camera's buffer: the scene image must be a copy
+        vial = (segments[..., 0] == geom) & (segments[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM))
+        np.testing.assert_array_equal(frame, video.outlined(plain, vial))
+        for _ in range(10):
+            env.step(np.full(env.action_spec().shape, 0.002))
+
+
 def test_video_frames_outline_the_object_and_label_the_tactile_frames():
     env = sim.load("pinch_grasp", seed=0, tactile={"width": 80, "height": 60})
     observation = env.reset().observation

@@ -12,10 +12,12 @@
   <visual>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.6 0.6 0.6" specular="0.1 0.1 0.1"/>
     <global offwidth="1280" offheight="960"/>
-    <!-- the scene camera only (videos, the gym render): a 1024 shadow map looks as 2048 at
-         320x240 and 640x480 (only shadow edges differ) and a video frame renders 1.35x as
-         fast on one core in software GL (benchmarks/bench_video.py) -->
-    <quality shadowsize="1024"/>
+    <!-- the scene camera only (videos, the gym render; not the physics or the tactile
+         frames): a 1024 shadow map and spheres, cylinders and capsules of 16 slices and 8
+         stacks look as 2048 and 28 x 16 at 320x240 and 640x480 (only the shadows' edges and
+         the silhouettes' outermost pixels differ), and a video frame renders faster in
+         software GL (benchmarks/bench_video.py) -->
+    <quality shadowsize="1024" numslices="16" numstacks="8"/>
   </visual>
 
   <asset>

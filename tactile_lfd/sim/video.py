@@ -66,11 +66,11 @@ def render_scene(
     if camera not in cameras:
         raise ValueError(f"camera {camera!r} is not in the scene; cameras: {cameras}")
     try:
-        image = physics.render(height=height, width=width, camera_id=camera)
+        view = physics.camera(camera, width, height)
+        image = view.render().copy()  # a view of the camera's buffer, which renders reuse
         if outline is None:
             return image
-        segments = physics.render(height=height, width=width, camera_id=camera,
-                                  segmentation=True)
+        segments = view.render(segmentation=True)
     except Exception as error:  # GL failures surface as many types (AttributeError, FatalError)
         backend = os.environ.get("MUJOCO_GL", "<unset>")
         raise RuntimeError(f"{NO_GL_HINT} (MUJOCO_GL={backend}): {error}") from error
