@@ -17,7 +17,7 @@ The last variant is the scene as it is (``pinch_grasp.xml``). ``LP_NUM_THREADS=1
 here unless given) keeps Mesa's llvmpipe on one thread, as in an evaluation whose workers
 fill the cores.
 
-    python benchmarks/bench_video.py [--rounds 7] [--frames 10] [--tiny]
+    python benchmarks/bench_video.py [--rounds 9] [--frames 20] [--tiny]
 """
 
 from __future__ import annotations
@@ -64,7 +64,9 @@ VARIANTS = (
             BEFORE, False),
     Variant("2026-12-22: shadow map 1024", {**BEFORE, "shadowsize": 1024}, False),
     Variant("+ the kept camera", {**BEFORE, "shadowsize": 1024}, True),
-    Variant("+ 16 slices x 8 stacks (the scene's)", None, True),
+    Variant("+ 16 slices x 8 stacks", {"shadowsize": 1024, "numslices": 16, "numstacks": 8},
+            True),
+    Variant("+ shadow map 512 (the scene's)", None, True),
 )
 
 
@@ -99,8 +101,8 @@ def frame_ms(rounds: int, frames: int) -> dict[str, list[float]]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=7, help="interleaved rounds")
-    parser.add_argument("--frames", type=int, default=10, help="frames per round and variant")
+    parser.add_argument("--rounds", type=int, default=9, help="interleaved rounds")
+    parser.add_argument("--frames", type=int, default=20, help="frames per round and variant")
     args = parse(parser, TINY_ARGS)
     quality = load("pinch_grasp", seed=0).physics.model.vis.quality
     scene = {key: int(getattr(quality, key)) for key in BEFORE}

@@ -13,11 +13,12 @@
     <headlight ambient="0.35 0.35 0.35" diffuse="0.6 0.6 0.6" specular="0.1 0.1 0.1"/>
     <global offwidth="1280" offheight="960"/>
     <!-- the scene camera only (videos, the gym render; not the physics or the tactile
-         frames): a 1024 shadow map and spheres, cylinders and capsules of 16 slices and 8
-         stacks look as 2048 and 28 x 16 at 320x240 and 640x480 (only the shadows' edges and
-         the silhouettes' outermost pixels differ), and a video frame renders faster in
-         software GL (benchmarks/bench_video.py) -->
-    <quality shadowsize="1024" numslices="16" numstacks="8"/>
+         frames): a 512 shadow map and spheres, cylinders and capsules of 16 slices and 8
+         stacks look as 2048 and 28 x 16 at the videos' 320x240 (only the shadows' edges and
+         the silhouettes' outermost pixels differ; at 640x480 the shadows' edges step a
+         little more), and a video frame renders faster in software GL
+         (benchmarks/bench_video.py) -->
+    <quality shadowsize="512" numslices="16" numstacks="8"/>
   </visual>
 
   <asset>
