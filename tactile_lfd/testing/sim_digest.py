@@ -6,13 +6,13 @@ environment of the real composed config and hashes, at every time step, the phys
 reward, the discount and the step type; the protocols cover the nominal task, the rig's
 uncertainty, random pushes, the knock-off, both kinds of divergence and ``robot=panda``.
 
-    python -m tactile_lfd.testing.sim_digest > tests/sim_digests.json
+    python -m tactile_lfd.testing.sim_digest    # one record: {"machine", "protocols"}
 
-``tests/test_sim_digest.py`` compares them with the ones recorded in
-``tests/sim_digests.json`` (at commit edbf3ac, before the substep loop left the task's
-hooks; ``panda`` at ca12046, before the arms' controller reused ``mj_step1``'s kinematics).
-Digests are bit-exact, so they hold on one machine (:func:`machine`: CPU model, MuJoCo,
-NumPy; BLAS kernels differ between CPUs); the outcomes hold everywhere.
+``tests/test_sim_digest.py`` compares them with the records of ``tests/sim_digests.json``
+(``records``: one per machine, with the commit it was recorded at and why). Digests are
+bit-exact, so a record holds on its machine only (:func:`machine`: the CPU's name, family
+and model, MuJoCo, NumPy; the same name covers CPU generations whose vector kernels round
+differently); the outcomes hold everywhere.
 """
 
 from __future__ import annotations
@@ -110,13 +110,24 @@ def diverging(value: float) -> dict[str, Any]:
     return summary
 
 
-def machine() -> dict[str, str]:
-    """What bit-exact digests depend on besides the code: CPU model, MuJoCo, NumPy."""
+def machine() -> dict[str, str | None]:
+    """What bit-exact digests depend on besides the code: the CPU, MuJoCo, NumPy.
+
+    The CPU is its name and, from ``/proc/cpuinfo``, its family and model: a virtual
+    machine's name may be only the vendor's line ("AMD EPYC"), which spans generations
+    (two hosts of that name gave other digests of the same episodes, with the same end
+    states).
+    """
     cpuinfo = Path("/proc/cpuinfo")
     lines = cpuinfo.read_text().splitlines() if cpuinfo.exists() else []
-    models = [line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")]
+    fields: dict[str, str] = {}
+    for line in lines:
+        key, _, value = line.partition(":")
+        fields.setdefault(key.strip(), value.strip())
     return {
-        "cpu": models[0] if models else platform.processor() or platform.machine(),
+        "cpu": fields.get("model name") or platform.processor() or platform.machine(),
+        "cpu_family": fields.get("cpu family"),
+        "cpu_model": fields.get("model"),
         "mujoco": mujoco.__version__,
         "numpy": np.__version__,
     }
