@@ -190,9 +190,9 @@ class Physics(mujoco.Physics):
         """A scene camera for ``width`` x ``height`` images, made once and kept.
 
         ``render`` makes a new camera (and allocates its ``mjvScene``) every call; a video
-        renders two images a frame (the scene and its segmentation), and a kept camera saves
-        about 0.9 ms of each (the same pixels). A camera is remade if the model changed
-        (a reload).
+        renders two images a frame (the scene and its segmentation), and a kept camera makes
+        it faster with the same pixels (``benchmarks/bench_video.py``). A camera is remade
+        if the model changed (a reload).
 
         Args:
             name: The camera's name in the scene.
