@@ -144,7 +144,7 @@ def test_a_try_past_its_wall_time_limit_is_a_failure_and_collection_goes_on(
 ):
     cfg = compose_cfg(*SMALL, "data.num_demos=1", "data.num_cae_trials=1",
                       "collect.demo_attempts=2", "collect.wall_time_limit=0.05",
-                      "collect.cae_trial_time=5.0")  # 300 steps: never done in 0.05 s
+                      "collect.cae_trial_time=20.0")  # 1200 steps: never done in 0.05 s
     out = collect(cfg, tmp_path)
     assert (out["recorded"], out["demo_successes"], out["demo_attempts"]) == (2, 0, 2)
     for path, outcome in ((tmp_path / "demos" / "demo_0000.h5", "failure"),
@@ -152,7 +152,8 @@ def test_a_try_past_its_wall_time_limit_is_a_failure_and_collection_goes_on(
         with EpisodeFile(path) as f:
             assert f.meta.outcome == outcome
             assert f.meta.extra["task_outcome"] == "wall_time_limit"
-            assert 1 < f.meta.extra["num_steps"] < 60  # cut within the first simulated second
+            # cut in the first few simulated seconds of 20, however fast this machine steps
+            assert 1 < f.meta.extra["num_steps"] < 200
 
 
 def test_no_cae_trials_asked_for_leaves_no_cae_trials_folder(compose_cfg, tmp_path):

@@ -224,6 +224,12 @@ def four_jobs(tmp_path_factory) -> dict[str, Any]:
 def test_four_jobs_on_one_cache_compute_each_stage_once(four_jobs):
     results, pids, logs = four_jobs["results"], four_jobs["pids"], four_jobs["logs"]
     for stage in STAGES:
+        if stage == "preprocess":  # one job per processed file; it may not be the same job
+            for dataset in ("demos", "cae_trials"):
+                computed = [i for i, r in enumerate(results)
+                            if not r["preprocess"][dataset]["cached"]]
+                assert len(computed) == 1, f"{dataset} processed by jobs {computed}"
+            continue
         computed = [i for i, r in enumerate(results) if not r["stages"][stage]["cached"]]
         assert len(computed) == 1, f"stage {stage} computed by jobs {computed}"
     for stage in ("train_cae", "train_bc", "evaluate"):  # one artifact, none set aside

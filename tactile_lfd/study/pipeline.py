@@ -255,6 +255,10 @@ DATASETS = {"demos": "demo", "cae_trials": "cae_trial"}
 def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> dict[str, Any]:
     """Both datasets' episodes that the config names, processed (none named: ``None``).
 
+    Each dataset's entry is ``{"path", "skipped", "cached"}``: its processed file, the
+    episodes left out of it, and whether an earlier job wrote the file. Two jobs at once may
+    each write one of the two files, so the stage is ``cached`` only if both were.
+
     Raises:
         MissingInputError: If a dataset's folder holds none of the episodes the config names
             (:func:`_uncollected`).
@@ -272,7 +276,8 @@ def _preprocess_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -
         _uncollected(cfg, kind, src, names)
         path, cached = preprocess_dataset(src, cfg.preprocess, cfg.data.cache_dir, names,
                                           cfg.data.lock_timeout, progress=cfg.collect.progress)
-        out[name] = {"path": str(path), "skipped": read_info(path).get("skipped", [])}
+        out[name] = {"path": str(path), "skipped": read_info(path).get("skipped", []),
+                     "cached": cached}
         out["cached"] = out["cached"] and cached
     return out
 
