@@ -16,6 +16,7 @@ from tactile_lfd.models.datamodules import (
     heldout_split,
     split_by_episode,
 )
+from tactile_lfd.models.policy import policy_config
 from tactile_lfd.testing.toy_data import toy_episodes, toy_policy
 
 torch.set_num_threads(1)
@@ -161,6 +162,28 @@ def test_unknown_target_fails_when_composed_and_when_built(compose_cfg):
     untyped.policy.target = "velocity"
     with pytest.raises(ValueError, match="policy.target='velocity'"):
         build_bc_net(untyped, (16, 16, 16))
+
+
+def test_log_dissimilarity_spreads_a_desk_touch_from_no_touch(compose_cfg, demos):
+    policy, data = build(compose_cfg, demos, ssim_feature="log_dissimilarity")
+    net, arrays = policy.net, data.train_arrays()
+    ssim = torch.tensor([[1.0, 0.999], [0.99, 0.9]])
+    feature = net.ssim_norm.feature(ssim)
+    torch.testing.assert_close(feature, -torch.log10(1 - ssim + 1e-4), rtol=1e-6, atol=1e-6)
+    assert feature[0, 0] == pytest.approx(4.0)
+    # its normaliser is fitted on the feature, not on the SSIM, and inverts to the SSIM
+    # (what the saliency's attribution takes the inputs through)
+    torch.testing.assert_close(net.ssim_norm.mean,
+                               net.ssim_norm.feature(arrays["ssim"]).mean(0))
+    torch.testing.assert_close(net.ssim_norm.inverse(net.ssim_norm(ssim)), ssim,
+                               rtol=1e-5, atol=1e-5)
+    paper, _ = build(compose_cfg, demos)
+    torch.testing.assert_close(paper.net.ssim_norm.mean, arrays["ssim"].mean(0))
+    # a saved policy's config sections read the SSIM as the network was trained to
+    saved = policy_config(compose_cfg("encoder=cae_small", "policy.ssim_feature=log_dissimilarity"))
+    assert build_bc_net(OmegaConf.create(saved), (16, 16, 16)).ssim_feature == "log_dissimilarity"
+    with pytest.raises(ConfigCompositionException, match="policy.ssim_feature"):
+        compose_cfg("encoder=cae_small", "policy.ssim_feature=log")
 
 
 def test_action_chunks_are_the_next_frames_and_hold_the_last():

@@ -74,3 +74,11 @@ def test_inference_settings_leave_the_bc_key_and_enter_the_rollouts(compose_cfg,
                     lambda c: saliency_payload(c, "bc-key"),
                     lambda c: dagger_payload(c, "bc-key")):
         assert config_key(payload(cfg)) != config_key(payload(default))
+
+
+def test_a_key_added_later_leaves_the_bc_key_at_its_default(compose_cfg, default_keys):
+    # so the networks cached before policy.ssim_feature existed keep their keys
+    assert "ssim_feature" not in bc_payload(compose_cfg("trainer=cpu"), "c", "d")["policy"]
+    cfg = compose_cfg("trainer=cpu", "policy.ssim_feature=log_dissimilarity")
+    assert bc_payload(cfg, "c", "d")["policy"]["ssim_feature"] == "log_dissimilarity"
+    assert keys(cfg)[1] != default_keys[1]

@@ -15,6 +15,15 @@ What the head predicts (``target``):
   (``preprocess.command_lead``), ``step_fraction = control period / lead`` executes its
   average per-step part, a label less dominated by tremor and tracking noise.
 
+How it reads the SSIM (``ssim_feature``): ``"ssim"`` (default, the paper's) standardises
+``e_t`` itself; ``"log_dissimilarity"`` (beyond the paper) standardises
+``-log10(1 - e_t + 1e-4)``. An untouched sensor's binary image equals its first one
+(``e_t = 1``, the feature 4); a tip resting on the desk changes a few of its pixels
+(``e_t`` 0.99-0.999, the feature 2-3), an object's press many (0.8-0.95, about 1). So
+standardised SSIM puts the desk about a tenth of a standard deviation from no touch, the
+logarithm a standard deviation or more (``docs/RESULTS.md``, "The SSIM's log
+dissimilarity", where it did not help the policy).
+
 Action chunks (``chunk`` K > 1, after ACT's action chunking): the head predicts the targets
 of the next K frames at once, ``(B, K * 12)``; :meth:`BCNet.decode` gives them as commands
 ``(B, K, 12)`` and :class:`~tactile_lfd.models.policy.Policy` blends the predictions that
@@ -38,6 +47,45 @@ from tactile_lfd.models.normalizer import Normalizer
 PROPRIO_DIM = 12
 ACTION_DIM = 12
 TARGETS = ("delta", "absolute")
+SSIM_FEATURES = ("ssim", "log_dissimilarity")
+DISSIMILARITY_FLOOR = 1e-4
+"""What ``log_dissimilarity`` adds to ``1 - e_t``: the feature of an untouched sensor is 4."""
+
+
+class SsimNormalizer(Normalizer):
+    """The SSIM's normaliser, standardising the SSIM or its log dissimilarity.
+
+    Args:
+        features: The number of sensors (2).
+        log_dissimilarity: Standardise ``-log10(1 - e + DISSIMILARITY_FLOOR)`` instead of
+            ``e`` (module docstring); :meth:`inverse` gives the SSIM back either way.
+    """
+
+    def __init__(self, features: int, log_dissimilarity: bool = False) -> None:
+        super().__init__(features)
+        self.log_dissimilarity = log_dissimilarity
+
+    def feature(self, ssim: torch.Tensor) -> torch.Tensor:
+        """What is standardised of ``ssim`` ``(B, 2)`` (same shape)."""
+        if not self.log_dissimilarity:
+            return ssim
+        return -torch.log10(1.0 - ssim + DISSIMILARITY_FLOOR)
+
+    def fit(self, data: torch.Tensor) -> SsimNormalizer:
+        """Fit on the SSIM ``data`` ``(N, 2)``'s :meth:`feature`; returns self."""
+        super().fit(self.feature(data))
+        return self
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """The standardised :meth:`feature` of the SSIM ``x``."""
+        return super().forward(self.feature(x))
+
+    def inverse(self, x: torch.Tensor) -> torch.Tensor:
+        """The SSIM whose standardised feature is ``x`` (undoes :meth:`forward`)."""
+        feature = super().inverse(x)
+        if not self.log_dissimilarity:
+            return feature
+        return 1.0 + DISSIMILARITY_FLOOR - torch.pow(10.0, -feature)
 
 
 class BCNet(nn.Module):
@@ -50,10 +98,12 @@ class BCNet(nn.Module):
         target: What the head predicts, one of :data:`TARGETS` (module docstring).
         step_fraction: With ``target="delta"``, the part of the displacement executed.
         chunk: Frames predicted per forward pass, K (module docstring).
+        ssim_feature: How the SSIM is read, one of :data:`SSIM_FEATURES` (module docstring).
 
     Raises:
         ValueError: If ``target`` is not one of :data:`TARGETS`, ``step_fraction`` is out
-            of range, or ``chunk`` is below 1.
+            of range, ``chunk`` is below 1 or ``ssim_feature`` is not one of
+            :data:`SSIM_FEATURES`.
     """
 
     def __init__(
@@ -64,8 +114,12 @@ class BCNet(nn.Module):
         target: str = "absolute",
         step_fraction: float = 1.0,
         chunk: int = 1,
+        ssim_feature: str = "ssim",
     ) -> None:
         super().__init__()
+        if ssim_feature not in SSIM_FEATURES:
+            raise ValueError(f"policy.ssim_feature={ssim_feature!r}: expected one of "
+                             f"{SSIM_FEATURES}")
         if target not in TARGETS:
             raise ValueError(f"policy.target={target!r}: expected one of {TARGETS}")
         if not 0.0 < step_fraction <= 1.0 or (step_fraction != 1.0 and target != "delta"):
@@ -74,12 +128,13 @@ class BCNet(nn.Module):
         if chunk < 1:
             raise ValueError(f"policy.chunk={chunk}: must be at least 1")
         self.target, self.step_fraction, self.chunk = target, step_fraction, int(chunk)
+        self.ssim_feature = ssim_feature
         self.fusion = fusion
         self.input_shape = tuple(fusion.output_shape(latent_shape, PROPRIO_DIM))
         self.head = head(input_shape=self.input_shape, output_dim=ACTION_DIM * self.chunk)
         self.latent_shape = tuple(latent_shape)
         self.latent_norm = Normalizer(latent_shape[0], dim=2)
-        self.ssim_norm = Normalizer(2)
+        self.ssim_norm = SsimNormalizer(2, log_dissimilarity=ssim_feature == "log_dissimilarity")
         self.proprio_norm = Normalizer(PROPRIO_DIM)
         # targets and their relative positions are (B, K, features)
         self.action_norm = Normalizer(ACTION_DIM, dim=2)
@@ -160,7 +215,8 @@ def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
 
     Args:
         cfg: A config with ``fusion.module`` and ``policy.{head, target, step_fraction,
-            chunk}`` (the composed config, or the sections a saved policy holds).
+            chunk, ssim_feature}`` (the composed config, or the sections a saved policy
+            holds; one saved before ``ssim_feature`` existed reads the SSIM as it is).
         latent_shape: ``(C, L, L)`` of one sensor's latent maps.
     """
     return BCNet(
@@ -170,4 +226,5 @@ def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
         str(cfg.policy.target),
         cfg.policy.step_fraction,
         cfg.policy.chunk,
+        str(cfg.policy.get("ssim_feature", "ssim")),
     )

@@ -34,7 +34,8 @@ POLICY_FORMAT = "tactile_lfd.policy/1"
 CONFIG_SECTIONS = {
     "encoder": ("net",),
     "fusion": ("module",),
-    "policy": ("head", "tactile", "target", "step_fraction", "chunk", "ensemble_decay"),
+    "policy": ("head", "tactile", "target", "step_fraction", "chunk", "ssim_feature",
+               "ensemble_decay"),
     "preprocess": None,
 }
 """What a saved policy holds of the config: per group its keys (``None``: all of it).

@@ -38,6 +38,19 @@ class Target(StrEnum):
     delta = "delta"
 
 
+class SsimFeature(StrEnum):
+    """How the BC network reads each sensor's SSIM ``e_t`` (:mod:`tactile_lfd.models.bc_net`).
+
+    ``ssim``: the SSIM itself, standardised (the paper's); ``log_dissimilarity``:
+    ``-log10(1 - e_t + 1e-4)``, standardised (beyond the paper), which spreads the SSIM's
+    last per mille (a tip resting on the desk: 0.99-0.999) over about as wide a range as
+    the rest (an object's press: 0.8-0.95).
+    """
+
+    ssim = "ssim"
+    log_dissimilarity = "log_dissimilarity"
+
+
 @dataclass
 class OptimizerConfig:
     """A ``torch.optim`` optimizer, built as a partial that the module gives its parameters."""
@@ -149,6 +162,8 @@ class PolicyConfig:
         chunk: Action chunking (beyond the paper, after ACT): the head predicts the next
             ``chunk`` frames' commands at once (40 frames: 0.67 s); 1 is the paper's head
             (only the next).
+        ssim_feature: How the network reads the SSIM: as it is (``ssim``, the paper's) or
+            as ``log_dissimilarity`` (beyond the paper; see :class:`SsimFeature`).
         ensemble_decay: The policy executes the mean of every live chunk's prediction for
             the current frame, weighted ``exp(decay * age in steps)`` (see
             :class:`tactile_lfd.models.policy.Policy`).
@@ -171,6 +186,7 @@ class PolicyConfig:
     step_fraction: float = 1.0
     state_noise: list[float] = field(default_factory=lambda: [0.0, 0.0])
     chunk: int = 40
+    ssim_feature: SsimFeature = SsimFeature.ssim
     ensemble_decay: float = 0.05
     monitor: str = "val/loss_next"
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)

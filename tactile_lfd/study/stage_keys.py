@@ -30,12 +30,19 @@ INFERENCE_ONLY = {"policy": ("ensemble_decay",)}
 leave the BC key (a sweep of them trains once) and enter every roll-out's through
 :func:`policy_key`."""
 
+ADDED_LATER = {"policy": {"ssim_feature": "ssim"}}
+"""Keys added to a section after caches existed, with their defaults: a key at its default
+is left out of the payload, so the artifacts cached before it was added keep their keys
+(the ``robot`` section's are :data:`~tactile_lfd.versions.UNSET_ROBOT_KEYS`)."""
+
 DISPLAY_CALLBACKS = ("RichProgressBar", "TQDMProgressBar", "ModelSummary", "RichModelSummary")
 """Lightning callbacks (by class name) of ``trainer.callbacks`` that only display."""
 
 
 def section(cfg: DictConfig, name: str, leave: tuple[str, ...] = ()) -> Any:
     """The resolved config section ``name``, without its :data:`RUNTIME_ONLY` keys.
+
+    Nor its :data:`ADDED_LATER` keys where they hold their default.
 
     Args:
         cfg: The composed config.
@@ -45,7 +52,9 @@ def section(cfg: DictConfig, name: str, leave: tuple[str, ...] = ()) -> Any:
     value = OmegaConf.to_container(cfg[name], resolve=True, enum_to_str=True)
     if isinstance(value, dict):
         left_out = (*RUNTIME_ONLY.get(name, ()), *leave)
-        value = {k: v for k, v in value.items() if k not in left_out}
+        defaults = ADDED_LATER.get(name, {})
+        value = {k: v for k, v in value.items()
+                 if k not in left_out and not (k in defaults and v == defaults[k])}
     return value
 
 
