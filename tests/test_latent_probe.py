@@ -4,8 +4,6 @@ On episodes the real stages record and preprocess at tiny sizes (16 and 32 px, 8
 maps, one CAE epoch).
 """
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import h5py
@@ -17,13 +15,11 @@ from tactile_lfd.data.layout import dataset_dirs
 from tactile_lfd.data.processed import load_processed
 from tactile_lfd.study.pipeline import run_stages
 from tactile_lfd.tactile.layout import PinLayout
+from tactile_lfd.testing.tools import load_tool
 
 pytestmark = pytest.mark.e2e  # the collect, preprocess and train_cae stages
 
-ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("latent_probe", ROOT / "tools/latent_probe.py")
-latent_probe = sys.modules["latent_probe"] = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(latent_probe)
+latent_probe = load_tool("latent_probe")
 
 TINY = ("tactile.width=64", "tactile.height=64", "encoder=cae_small",
         "encoder.net.latent_size=8", "encoder.max_epochs=1", "data.num_demos=1",

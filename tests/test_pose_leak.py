@@ -1,8 +1,5 @@
 """tools/pose_leak.py: how far the measured pose lags the command in and out of contact."""
 
-import importlib.util
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,11 +7,9 @@ import pytest
 from tactile_lfd.data.dataset import Dataset
 from tactile_lfd.data.episode import Stream
 from tactile_lfd.testing.synthetic import synthetic_episode
+from tactile_lfd.testing.tools import load_tool
 
-ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("pose_leak", ROOT / "tools/pose_leak.py")
-pose_leak = sys.modules["pose_leak"] = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(pose_leak)
+pose_leak = load_tool("pose_leak")
 
 
 def pressing_episode(name: str, lag_mm: float, seed: int):

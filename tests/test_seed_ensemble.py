@@ -1,21 +1,16 @@
 """tools/seed_ensemble.py: the members' mean chunk, ensembled over time as one policy's."""
 
 import copy
-import importlib.util
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
 from tactile_lfd.evaluation.agents import PolicyAgent
+from tactile_lfd.testing.tools import load_tool
 from tactile_lfd.testing.toy_data import toy_episodes, toy_policy
 
-ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("seed_ensemble", ROOT / "tools/seed_ensemble.py")
-seed_ensemble = sys.modules["seed_ensemble"] = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(seed_ensemble)
+seed_ensemble = load_tool("seed_ensemble")
 
 
 class EpisodeFeatures:

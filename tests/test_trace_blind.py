@@ -1,20 +1,15 @@
 """tools/trace_blind.py: privileged traces of evaluation episodes, and their timelines."""
 
-import importlib.util
 import re
-import sys
-from pathlib import Path
 
 import pytest
 
 from tactile_lfd.config import compose
 from tactile_lfd.evaluation.agents import AGENTS
 from tactile_lfd.evaluation.protocols import plan
+from tactile_lfd.testing.tools import load_tool
 
-ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("trace_blind", ROOT / "tools/trace_blind.py")
-trace_blind = sys.modules["trace_blind"] = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(trace_blind)
+trace_blind = load_tool("trace_blind")
 
 
 def parsed(line: str) -> tuple[float, str]:
