@@ -15,7 +15,19 @@ episode is that demonstration again.
     python tools/demo_episodes.py -- eval.agent=expert data.root=<root>   # every one a success
 
 Prints one line per demonstration (its split, seed, recorded and reproduced outcome and
-steps) and, last, a JSON summary: successes per split (``--json`` writes the episodes too).
+steps, and where the agent's commands left the demonstration's: the first time they were
+more than 3 mm from it, their distance and the tips' height difference at 0.5, 1, 1.5 and
+2 s) and, last, a JSON summary: successes per split (``--json`` writes the episodes too).
+
+``--teacher-forced`` (with ``--policy``) asks instead how closely the policy fits the
+demonstrations' commands when it is fed their own observations, frame after frame as in
+control (the temporal ensemble included), without acting on them: per demonstration the
+median, 90th percentile and largest distance between its command and the demonstration's
+(millimetres, the farther of the two tips' positions), and the two tips' height errors at
+the first frame, which every episode starts from alike:
+
+    python tools/demo_episodes.py --teacher-forced --policy <run>/bc/policy.pt \
+        -- data.root=<root>
 """
 
 from __future__ import annotations
@@ -27,17 +39,29 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tactile_lfd.config import compose  # noqa: E402
 from tactile_lfd.data.episode_io import EpisodeFile  # noqa: E402
-from tactile_lfd.data.layout import dataset_dirs, demo_names  # noqa: E402
+from tactile_lfd.data.layout import dataset_dirs, dataset_names, demo_names  # noqa: E402
+from tactile_lfd.data.preprocess import preprocess_dataset  # noqa: E402
+from tactile_lfd.data.processed import ProcessedEpisode, load_processed  # noqa: E402
 from tactile_lfd.demos.base import rollout  # noqa: E402
+from tactile_lfd.demos.factory import control_dt  # noqa: E402
 from tactile_lfd.evaluation.agents import AGENTS, Agent  # noqa: E402
 from tactile_lfd.evaluation.schema import agent_kind  # noqa: E402
+from tactile_lfd.models.policy import Policy  # noqa: E402
 from tactile_lfd.sim import make_env  # noqa: E402
+
+TIPS = (slice(0, 3), slice(6, 9))
+"""The two tips' positions in a 12-D command."""
+DIVERGED_MM = 3.0
+"""A command this far from the demonstration's (the farther tip) has left its path."""
+AT_S = (0.5, 1.0, 1.5, 2.0)
+"""Times at which a rerun's distance from its demonstration is reported, seconds."""
 
 
 def rerun(cfg: DictConfig, agent: Agent, path: Path, index: int) -> dict[str, Any]:
@@ -49,22 +73,47 @@ def rerun(cfg: DictConfig, agent: Agent, path: Path, index: int) -> dict[str, An
 
     Returns:
         The demonstration's ``seed``, its recorded ``outcome`` and ``steps`` (frames, the
-        first observation's included), and the agent's ``reproduced`` outcome and
-        ``reproduced_steps``.
+        first observation's included), the agent's ``reproduced`` outcome and
+        ``reproduced_steps``, and where its commands left the demonstration's
+        (:func:`divergence`).
     """
     with EpisodeFile(path) as episode:
-        meta = episode.meta
+        meta, demonstrated = episode.meta, episode.read("action")
     env = make_env(OmegaConf.merge(cfg, {"seed": meta.seed}))
-    taken = 0
+    frames, commands = 0, []
 
-    def count(time_step: Any, action: Any) -> None:
-        nonlocal taken
-        taken += 1
+    def record(time_step: Any, action: np.ndarray | None) -> None:
+        nonlocal frames
+        frames += 1
+        if action is not None:
+            commands.append(action)
 
     agent.start_episode(index)
-    rollout(env, agent, seed=meta.seed, on_step=count)
+    rollout(env, agent, seed=meta.seed, on_step=record)
     return {"seed": meta.seed, "outcome": meta.outcome, "steps": meta.extra.get("num_steps"),
-            "reproduced": env.task.outcome.value, "reproduced_steps": taken}
+            "reproduced": env.task.outcome.value, "reproduced_steps": frames,
+            **divergence(np.array(commands), demonstrated, control_dt(cfg))}
+
+
+def divergence(commands: np.ndarray, demonstrated: np.ndarray, dt: float) -> dict[str, Any]:
+    """Where the commands ``(N, 12)`` leave the demonstration's ``(M, 12)``, step by step.
+
+    Returns:
+        ``first_divergence_s``: the time of the first command farther than
+        :data:`DIVERGED_MM` from the demonstration's (the farther tip; ``None``: none is),
+        ``distance_mm``: that distance at each of :data:`AT_S` seconds both reach, and
+        ``height_mm``: the tips' mean height difference then (the agent's minus the
+        demonstration's: negative is lower).
+    """
+    steps = min(len(commands), len(demonstrated))
+    error = (commands[:steps] - demonstrated[:steps]) * 1e3
+    distance = np.max([np.linalg.norm(error[:, tip], axis=1) for tip in TIPS], axis=0)
+    beyond = np.flatnonzero(distance > DIVERGED_MM)
+    height = error[:, [tip.start + 2 for tip in TIPS]].mean(axis=1)
+    at = {f"{t:g}": round(t / dt) for t in AT_S if round(t / dt) < steps}
+    return {"first_divergence_s": round(beyond[0] * dt, 3) if len(beyond) else None,
+            "distance_mm": {t: round(float(distance[i]), 2) for t, i in at.items()},
+            "height_mm": {t: round(float(height[i]), 2) for t, i in at.items()}}
 
 
 def rerun_all(cfg: DictConfig, agent: Agent) -> dict[str, dict[str, Any]]:
@@ -98,18 +147,65 @@ def summary(episodes: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
     return out
 
 
+def teacher_forced(policy: Policy, episode: ProcessedEpisode) -> dict[str, Any]:
+    """How far ``policy``'s commands lie from ``episode``'s, fed its observations.
+
+    Returns:
+        ``median_mm``, ``p90_mm`` and ``max_mm`` of the per-frame distance (the farther
+        tip's position error, mm) and ``first_dz_mm``: both tips' height errors at frame 0.
+    """
+    policy.reset()
+    commands = np.stack([policy.act(episode.tactile[t, 0], episode.tactile[t, 1],
+                                    episode.ssim[t], episode.proprio[t])
+                         for t in range(len(episode.time))])
+    error = (commands - episode.action) * 1e3
+    distance = np.max([np.linalg.norm(error[:, tip], axis=1) for tip in TIPS], axis=0)
+    return {"median_mm": round(float(np.median(distance)), 2),
+            "p90_mm": round(float(np.percentile(distance, 90)), 2),
+            "max_mm": round(float(distance.max()), 2),
+            "first_dz_mm": [round(float(error[0, tip][2]), 2) for tip in TIPS]}
+
+
+def teacher_forced_all(cfg: DictConfig, policy: Policy) -> dict[str, dict[str, Any]]:
+    """:func:`teacher_forced` on every demonstration the config names, with its ``split``.
+
+    The demonstrations are read preprocessed as the policy was trained on them (its own
+    ``preprocess`` section), from the cache the pipeline uses (computed there if missing).
+    """
+    demos_dir, _ = dataset_dirs(cfg)
+    preprocess = OmegaConf.create(policy.config["preprocess"])
+    path, _ = preprocess_dataset(demos_dir, preprocess, cfg.data.cache_dir,
+                                 dataset_names(cfg, "demo"), cfg.data.lock_timeout)
+    split = {name: part for part, names in demo_names(cfg).items() for name in names}
+    out = {}
+    for episode in load_processed(path):
+        if episode.name in split:
+            out[episode.name] = {"split": split[episode.name],
+                                 **teacher_forced(policy, episode)}
+            print(episode.name, json.dumps(out[episode.name]), flush=True)
+    return out
+
+
 def main() -> None:
     """Rerun the demonstrations' episodes with the agent the command line selects."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--policy", type=Path, default=None,
                         help="a trained policy file (bc/policy.pt), for eval.agent=policy")
+    parser.add_argument("--teacher-forced", action="store_true",
+                        help="the policy's commands on the demonstrations' own observations")
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args()
     cfg = compose(args.overrides)
-    episodes = rerun_all(cfg, AGENTS[agent_kind(cfg).value](cfg, args.policy))
-    result = summary(episodes)
-    print(json.dumps(result))
+    if args.teacher_forced:
+        if args.policy is None:
+            parser.error("--teacher-forced needs --policy <run>/bc/policy.pt")
+        episodes = teacher_forced_all(cfg, Policy.from_checkpoint(args.policy))
+        result = None
+    else:
+        episodes = rerun_all(cfg, AGENTS[agent_kind(cfg).value](cfg, args.policy))
+        result = summary(episodes)
+        print(json.dumps(result))
     if args.json is not None:
         args.json.write_text(json.dumps({"summary": result, "episodes": episodes}, indent=1))
 
