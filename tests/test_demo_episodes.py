@@ -66,6 +66,7 @@ def test_teacher_forced_measures_the_commands_against_the_demonstrations(compose
     assert out["median_mm"] == pytest.approx(np.median(distance), abs=0.01)
     assert out["max_mm"] == pytest.approx(distance.max(), abs=0.01)
     assert out["first_dz_mm"] == pytest.approx([error[0, 2], error[0, 8]], abs=0.01)
+    assert out["next_median_mm"] == out["median_mm"]  # one-frame chunks: nothing blended
 
 
 def test_a_demonstration_not_recorded_is_named(compose_cfg, tmp_path):

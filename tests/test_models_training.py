@@ -262,6 +262,22 @@ def test_bc_keeps_the_checkpoint_of_the_monitored_loss(tiny_cfg, episodes, tmp_p
     assert results["checkpoint"].endswith(f"best-{best_epoch:03d}.ckpt")
 
 
+@pytest.mark.parametrize("schedule", ["cosine", "constant"])
+def test_a_cosine_schedule_anneals_the_learning_rate_to_zero(
+    tiny_cfg, episodes, tmp_path, schedule
+):
+    cfg = tiny_cfg("policy.max_epochs=4", f"policy.lr_schedule={schedule}")
+    train_bc(cfg, episodes, fresh_encoder(cfg), tmp_path)
+    last = load_checkpoint(next((tmp_path / "bc").rglob("last.ckpt")))
+    (group,) = last["optimizer_states"][0]["param_groups"]
+    if schedule == "constant":
+        assert last["lr_schedulers"] == [] and group["lr"] == pytest.approx(1e-3)
+        return
+    (state,) = last["lr_schedulers"]  # in the checkpoint, which a resumed training restores
+    assert (state["T_max"], state["last_epoch"]) == (4, 4)
+    assert group["lr"] == pytest.approx(0.0, abs=1e-12)
+
+
 def test_trained_checkpoints_load_without_a_config(tiny_cfg, episodes, tmp_path):
     """``bc/policy.pt`` and the CAE's checkpoint rebuild the trained networks on their own."""
     cfg = tiny_cfg()

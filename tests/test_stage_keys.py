@@ -76,9 +76,13 @@ def test_inference_settings_leave_the_bc_key_and_enter_the_rollouts(compose_cfg,
         assert config_key(payload(cfg)) != config_key(payload(default))
 
 
-def test_a_key_added_later_leaves_the_bc_key_at_its_default(compose_cfg, default_keys):
-    # so the networks cached before policy.ssim_feature existed keep their keys
-    assert "ssim_feature" not in bc_payload(compose_cfg("trainer=cpu"), "c", "d")["policy"]
-    cfg = compose_cfg("trainer=cpu", "policy.ssim_feature=log_dissimilarity")
-    assert bc_payload(cfg, "c", "d")["policy"]["ssim_feature"] == "log_dissimilarity"
+@pytest.mark.parametrize("key, value", [("ssim_feature", "log_dissimilarity"),
+                                        ("lr_schedule", "cosine")])
+def test_a_key_added_later_leaves_the_bc_key_at_its_default(
+    compose_cfg, default_keys, key, value
+):
+    # so the networks cached before the key existed keep their keys
+    assert key not in bc_payload(compose_cfg("trainer=cpu"), "c", "d")["policy"]
+    cfg = compose_cfg("trainer=cpu", f"policy.{key}={value}")
+    assert bc_payload(cfg, "c", "d")["policy"][key] == value
     assert keys(cfg)[1] != default_keys[1]

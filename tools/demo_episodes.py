@@ -23,8 +23,9 @@ more than 3 mm from it, their distance and the tips' height difference at 0.5, 1
 demonstrations' commands when it is fed their own observations, frame after frame as in
 control (the temporal ensemble included), without acting on them: per demonstration the
 median, 90th percentile and largest distance between its command and the demonstration's
-(millimetres, the farther of the two tips' positions), and the two tips' height errors at
-the first frame, which every episode starts from alike:
+(millimetres, the farther of the two tips' positions), the same of each step's own
+prediction of the next command (before the ensemble blends it), and the two tips' height
+errors at the first frame, which every episode starts from alike:
 
     python tools/demo_episodes.py --teacher-forced --policy <run>/bc/policy.pt \
         -- data.root=<root>
@@ -107,7 +108,7 @@ def divergence(commands: np.ndarray, demonstrated: np.ndarray, dt: float) -> dic
     """
     steps = min(len(commands), len(demonstrated))
     error = (commands[:steps] - demonstrated[:steps]) * 1e3
-    distance = np.max([np.linalg.norm(error[:, tip], axis=1) for tip in TIPS], axis=0)
+    distance = distance_mm(commands[:steps], demonstrated)
     beyond = np.flatnonzero(distance > DIVERGED_MM)
     height = error[:, [tip.start + 2 for tip in TIPS]].mean(axis=1)
     at = {f"{t:g}": round(t / dt) for t in AT_S if round(t / dt) < steps}
@@ -152,18 +153,34 @@ def teacher_forced(policy: Policy, episode: ProcessedEpisode) -> dict[str, Any]:
 
     Returns:
         ``median_mm``, ``p90_mm`` and ``max_mm`` of the per-frame distance (the farther
-        tip's position error, mm) and ``first_dz_mm``: both tips' height errors at frame 0.
+        tip's position error, mm) of the commands it executes (the temporal ensemble's),
+        ``next_median_mm`` and ``next_p90_mm`` of each step's own prediction of the next
+        command (its chunk's first frame, before the ensemble), and ``first_dz_mm``: both
+        tips' height errors at frame 0.
     """
+    frames = range(len(episode.time))
     policy.reset()
-    commands = np.stack([policy.act(episode.tactile[t, 0], episode.tactile[t, 1],
-                                    episode.ssim[t], episode.proprio[t])
-                         for t in range(len(episode.time))])
-    error = (commands - episode.action) * 1e3
-    distance = np.max([np.linalg.norm(error[:, tip], axis=1) for tip in TIPS], axis=0)
-    return {"median_mm": round(float(np.median(distance)), 2),
-            "p90_mm": round(float(np.percentile(distance, 90)), 2),
-            "max_mm": round(float(distance.max()), 2),
-            "first_dz_mm": [round(float(error[0, tip][2]), 2) for tip in TIPS]}
+    executed = np.stack([policy.act(episode.tactile[t, 0], episode.tactile[t, 1],
+                                    episode.ssim[t], episode.proprio[t]) for t in frames])
+    memory = policy.memory()
+    predicted = np.stack([policy.chunk_batch(episode.tactile[t][None], episode.ssim[t][None],
+                                             episode.proprio[t][None], [memory])[0, 0]
+                          for t in frames])
+    executed_mm, predicted_mm = (distance_mm(commands, episode.action)
+                                 for commands in (executed, predicted))
+    return {"median_mm": round(float(np.median(executed_mm)), 2),
+            "p90_mm": round(float(np.percentile(executed_mm, 90)), 2),
+            "max_mm": round(float(executed_mm.max()), 2),
+            "next_median_mm": round(float(np.median(predicted_mm)), 2),
+            "next_p90_mm": round(float(np.percentile(predicted_mm, 90)), 2),
+            "first_dz_mm": [round(float((executed[0] - episode.action[0])[tip][2] * 1e3), 2)
+                            for tip in TIPS]}
+
+
+def distance_mm(commands: np.ndarray, demonstrated: np.ndarray) -> np.ndarray:
+    """Per step, the farther tip's position error of ``commands`` ``(N, 12)``, mm: ``(N,)``."""
+    error = (commands - demonstrated[: len(commands)]) * 1e3
+    return np.max([np.linalg.norm(error[:, tip], axis=1) for tip in TIPS], axis=0)
 
 
 def teacher_forced_all(cfg: DictConfig, policy: Policy) -> dict[str, dict[str, Any]]:

@@ -15,6 +15,8 @@ from tactile_lfd.models.cae import ConvAutoencoder
 from tactile_lfd.models.losses import BCLoss, bc_loss
 
 OptimizerFactory = Callable[[Iterable[torch.nn.Parameter]], torch.optim.Optimizer]
+LR_SCHEDULES = ("constant", "cosine")
+"""The learning-rate schedules of :class:`StageModule` (``policy.lr_schedule``)."""
 
 
 class NonFiniteLossError(FloatingPointError):
@@ -36,6 +38,10 @@ class StageModule(pl.LightningModule):
         optimizer: Partial optimizer.
         config: Plain config sections that build ``net``, saved as ``checkpoint["config"]``
             so that the checkpoint describes itself (``ConvAutoencoder.from_checkpoint``).
+        lr_schedule: One of :data:`LR_SCHEDULES`: ``constant`` keeps the optimizer's
+            learning rate; ``cosine`` anneals it to 0 over the trainer's ``max_epochs``
+            (``CosineAnnealingLR``, stepped each epoch; its state is in the checkpoints and
+            a resumed training restores it, the ``max_epochs`` it started with included).
     """
 
     stage: str
@@ -46,15 +52,25 @@ class StageModule(pl.LightningModule):
         net: torch.nn.Module,
         optimizer: OptimizerFactory,
         config: Mapping[str, Any] | None = None,
+        lr_schedule: str = "constant",
     ) -> None:
         super().__init__()
+        if lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"lr_schedule={lr_schedule!r}: expected one of {LR_SCHEDULES}")
         self.net = net
         self.optimizer_factory = optimizer
         self.config = config
+        self.lr_schedule = lr_schedule
 
-    def configure_optimizers(self) -> torch.optim.Optimizer:
-        """The configured optimizer over all parameters."""
-        return self.optimizer_factory(self.parameters())
+    def configure_optimizers(self) -> torch.optim.Optimizer | dict[str, Any]:
+        """The configured optimizer over all parameters, with its schedule if one is set."""
+        optimizer = self.optimizer_factory(self.parameters())
+        if self.lr_schedule == "constant":
+            return optimizer
+        schedule = torch.optim.lr_scheduler.CosineAnnealingLR(
+            optimizer, T_max=max(1, self.trainer.max_epochs))
+        return {"optimizer": optimizer, "lr_scheduler": {"scheduler": schedule,
+                                                         "interval": "epoch"}}
 
     def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:
         """Record the stage (and the config, if given) in the checkpoint."""
@@ -153,6 +169,7 @@ class BCModule(StageModule):
             (the next command's loss; a long chunk's later frames forecast the expert's
             timing, which one validation demonstration cannot judge, and overfit within a
             few epochs) or ``val/loss`` (the whole chunk's).
+        lr_schedule: The learning rate's schedule (:class:`StageModule`).
     """
 
     stage = "bc"
@@ -165,8 +182,9 @@ class BCModule(StageModule):
         lambda_rel: float,
         state_noise: Sequence[float] = (0.0, 0.0),
         monitor: str = "val/loss_next",
+        lr_schedule: str = "constant",
     ) -> None:
-        super().__init__(net, optimizer)
+        super().__init__(net, optimizer, lr_schedule=lr_schedule)
         self.monitor = monitor
         self.lambda_rel = lambda_rel
         position, rotation = (float(v) for v in state_noise)

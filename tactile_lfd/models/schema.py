@@ -38,6 +38,17 @@ class Target(StrEnum):
     delta = "delta"
 
 
+class LrSchedule(StrEnum):
+    """The BC training's learning-rate schedule (:class:`~tactile_lfd.models.modules.StageModule`).
+
+    ``constant``: the optimizer's rate throughout (the default); ``cosine``: annealed to 0
+    over ``max_epochs``.
+    """
+
+    constant = "constant"
+    cosine = "cosine"
+
+
 class SsimFeature(StrEnum):
     """How the BC network reads each sensor's SSIM ``e_t`` (:mod:`tactile_lfd.models.bc_net`).
 
@@ -170,6 +181,8 @@ class PolicyConfig:
         monitor: The validation metric of the best checkpoint (:data:`MONITORS`):
             ``val/loss_next`` (the next command's loss) or ``val/loss`` (the chunk's).
         optimizer: The optimizer.
+        lr_schedule: Its learning rate's schedule: ``constant`` or ``cosine`` (annealed to
+            0 over ``max_epochs``; see :class:`LrSchedule`).
         lambda_rel: Weight of the relative-position term of the loss (see
             :func:`tactile_lfd.models.losses.bc_loss`).
         kinds: The episodes it trains on.
@@ -190,6 +203,7 @@ class PolicyConfig:
     ensemble_decay: float = 0.05
     monitor: str = "val/loss_next"
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
+    lr_schedule: LrSchedule = LrSchedule.constant
     lambda_rel: float = 1.0
     kinds: list[EpisodeKind] = field(default_factory=lambda: [EpisodeKind.demo])
     split: SplitConfig = field(default_factory=lambda: SplitConfig(test_fraction=0.2))

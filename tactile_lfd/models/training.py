@@ -317,6 +317,7 @@ def train_bc(
         cfg.policy.lambda_rel,
         cfg.policy.state_noise,
         cfg.policy.monitor,
+        str(cfg.policy.lr_schedule),
     )
     trainer, best, val, test = _fit_and_evaluate(
         cfg, module, datamodule, stage_dir, cfg.policy.max_epochs

@@ -30,7 +30,7 @@ INFERENCE_ONLY = {"policy": ("ensemble_decay",)}
 leave the BC key (a sweep of them trains once) and enter every roll-out's through
 :func:`policy_key`."""
 
-ADDED_LATER = {"policy": {"ssim_feature": "ssim"}}
+ADDED_LATER = {"policy": {"ssim_feature": "ssim", "lr_schedule": "constant"}}
 """Keys added to a section after caches existed, with their defaults: a key at its default
 is left out of the payload, so the artifacts cached before it was added keep their keys
 (the ``robot`` section's are :data:`~tactile_lfd.versions.UNSET_ROBOT_KEYS`)."""
