@@ -74,6 +74,14 @@ def test_a_saved_policy_describes_itself(trained_like, tmp_path):
     assert loaded.config["preprocess"]["image_size"] == 32
 
 
+def test_a_policy_saved_before_a_key_existed_reads_it_as_it_was(trained_like, tmp_path):
+    _, policy = trained_like
+    del policy.config["policy"]["ssim_feature"]  # as a policy.pt of 2026-12-23 holds it
+    loaded = Policy.from_checkpoint(policy.save(tmp_path / "policy.pt"))
+    assert loaded.net.ssim_feature == "ssim" == loaded.config["policy"]["ssim_feature"]
+    np.testing.assert_array_equal(act(loaded), act(policy))
+
+
 def test_a_frozen_tactile_policy_keeps_its_stream(compose_cfg, tmp_path):
     cfg = compose_cfg(*SMALL, "variant=frozen_tactile")
     policy = Policy.from_config(cfg)

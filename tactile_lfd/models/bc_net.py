@@ -43,6 +43,7 @@ from torch import nn
 
 from tactile_lfd.models.losses import relative_position
 from tactile_lfd.models.normalizer import Normalizer
+from tactile_lfd.versions import ADDED_POLICY_KEYS
 
 PROPRIO_DIM = 12
 ACTION_DIM = 12
@@ -226,5 +227,5 @@ def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
         str(cfg.policy.target),
         cfg.policy.step_fraction,
         cfg.policy.chunk,
-        str(cfg.policy.get("ssim_feature", "ssim")),
+        str(cfg.policy.get("ssim_feature", ADDED_POLICY_KEYS["ssim_feature"])),
     )

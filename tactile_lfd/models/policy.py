@@ -27,6 +27,7 @@ from tactile_lfd.models.checkpoints import (
 )
 from tactile_lfd.models.inference import FrozenGraph
 from tactile_lfd.models.tactile_stream import LiveTactile
+from tactile_lfd.versions import ADDED_POLICY_KEYS
 
 POLICY_FORMAT = "tactile_lfd.policy/1"
 """The mark of a file :meth:`Policy.save` wrote (``{"format", "config", "state_dict"}``)."""
@@ -48,10 +49,16 @@ the user who runs the policy on raw frames, e.g.
 
 
 def policy_config(cfg: DictConfig) -> dict[str, Any]:
-    """The sections of :data:`CONFIG_SECTIONS` of ``cfg``, resolved, as plain containers."""
+    """The sections of :data:`CONFIG_SECTIONS` of ``cfg``, resolved, as plain containers.
+
+    A ``policy`` key of :data:`~tactile_lfd.versions.ADDED_POLICY_KEYS` that ``cfg`` lacks
+    (a policy saved before the key existed) gets the value every such policy had.
+    """
     out: dict[str, Any] = {}
     for group, keys in CONFIG_SECTIONS.items():
         section = plain_config(cfg[group])
+        if group == "policy":
+            section = {**ADDED_POLICY_KEYS, **section}
         out[group] = section if keys is None else {key: section[key] for key in keys}
     return out
 

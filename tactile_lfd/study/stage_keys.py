@@ -13,7 +13,12 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from tactile_lfd.structured import without_unset
-from tactile_lfd.versions import ORACLE_REVISION, SIMULATION_REVISION, UNSET_ROBOT_KEYS
+from tactile_lfd.versions import (
+    ADDED_POLICY_KEYS,
+    ORACLE_REVISION,
+    SIMULATION_REVISION,
+    UNSET_ROBOT_KEYS,
+)
 
 RUNTIME_ONLY = {
     "train": ("resume", "num_workers", "pin_memory", "latent_cache_dir"),
@@ -30,7 +35,7 @@ INFERENCE_ONLY = {"policy": ("ensemble_decay",)}
 leave the BC key (a sweep of them trains once) and enter every roll-out's through
 :func:`policy_key`."""
 
-ADDED_LATER = {"policy": {"ssim_feature": "ssim", "lr_schedule": "constant"}}
+ADDED_LATER = {"policy": ADDED_POLICY_KEYS}
 """Keys added to a section after caches existed, with their defaults: a key at its default
 is left out of the payload, so the artifacts cached before it was added keep their keys
 (the ``robot`` section's are :data:`~tactile_lfd.versions.UNSET_ROBOT_KEYS`)."""
