@@ -220,7 +220,11 @@ def main() -> None:
         episodes = teacher_forced_all(cfg, Policy.from_checkpoint(args.policy))
         result = None
     else:
-        episodes = rerun_all(cfg, AGENTS[agent_kind(cfg).value](cfg, args.policy))
+        kind = agent_kind(cfg).value
+        if kind == "policy" and args.policy is None:
+            parser.error("eval.agent=policy needs --policy <run>/bc/policy.pt (and the "
+                         "overrides of the run that trained it)")
+        episodes = rerun_all(cfg, AGENTS[kind](cfg, args.policy))
         result = summary(episodes)
         print(json.dumps(result))
     if args.json is not None:
