@@ -108,7 +108,7 @@ def divergence(commands: np.ndarray, demonstrated: np.ndarray, dt: float) -> dic
     """
     steps = min(len(commands), len(demonstrated))
     error = (commands[:steps] - demonstrated[:steps]) * 1e3
-    distance = distance_mm(commands[:steps], demonstrated)
+    distance = distance_mm(error)
     beyond = np.flatnonzero(distance > DIVERGED_MM)
     height = error[:, [tip.start + 2 for tip in TIPS]].mean(axis=1)
     at = {f"{t:g}": round(t / dt) for t in AT_S if round(t / dt) < steps}
@@ -158,15 +158,13 @@ def teacher_forced(policy: Policy, episode: ProcessedEpisode) -> dict[str, Any]:
         command (its chunk's first frame, before the ensemble), and ``first_dz_mm``: both
         tips' height errors at frame 0.
     """
-    frames = range(len(episode.time))
-    policy.reset()
-    executed = np.stack([policy.act(episode.tactile[t, 0], episode.tactile[t, 1],
-                                    episode.ssim[t], episode.proprio[t]) for t in frames])
-    memory = policy.memory()
-    predicted = np.stack([policy.chunk_batch(episode.tactile[t][None], episode.ssim[t][None],
-                                             episode.proprio[t][None], [memory])[0, 0]
-                          for t in frames])
-    executed_mm, predicted_mm = (distance_mm(commands, episode.action)
+    memory, executed, predicted = policy.memory(), [], []
+    for t in range(len(episode.time)):
+        executed.append(policy.act_batch(episode.tactile[t][None], episode.ssim[t][None],
+                                         episode.proprio[t][None], [memory])[0])
+        predicted.append(memory.chunks[0][0])  # this step's chunk, newest first
+    executed, predicted = np.stack(executed), np.stack(predicted)
+    executed_mm, predicted_mm = (distance_mm((commands - episode.action) * 1e3)
                                  for commands in (executed, predicted))
     return {"median_mm": round(float(np.median(executed_mm)), 2),
             "p90_mm": round(float(np.percentile(executed_mm, 90)), 2),
@@ -177,9 +175,8 @@ def teacher_forced(policy: Policy, episode: ProcessedEpisode) -> dict[str, Any]:
                             for tip in TIPS]}
 
 
-def distance_mm(commands: np.ndarray, demonstrated: np.ndarray) -> np.ndarray:
-    """Per step, the farther tip's position error of ``commands`` ``(N, 12)``, mm: ``(N,)``."""
-    error = (commands - demonstrated[: len(commands)]) * 1e3
+def distance_mm(error: np.ndarray) -> np.ndarray:
+    """Per step, the farther tip's distance ``(N,)`` of command errors ``(N, 12)``, mm."""
     return np.max([np.linalg.norm(error[:, tip], axis=1) for tip in TIPS], axis=0)
 
 

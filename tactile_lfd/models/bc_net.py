@@ -43,7 +43,6 @@ from torch import nn
 
 from tactile_lfd.models.losses import relative_position
 from tactile_lfd.models.normalizer import Normalizer
-from tactile_lfd.versions import ADDED_POLICY_KEYS
 
 PROPRIO_DIM = 12
 ACTION_DIM = 12
@@ -217,7 +216,7 @@ def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
     Args:
         cfg: A config with ``fusion.module`` and ``policy.{head, target, step_fraction,
             chunk, ssim_feature}`` (the composed config, or the sections a saved policy
-            holds; one saved before ``ssim_feature`` existed reads the SSIM as it is).
+            holds).
         latent_shape: ``(C, L, L)`` of one sensor's latent maps.
     """
     return BCNet(
@@ -227,5 +226,5 @@ def build_bc_net(cfg: DictConfig, latent_shape: Sequence[int]) -> BCNet:
         str(cfg.policy.target),
         cfg.policy.step_fraction,
         cfg.policy.chunk,
-        str(cfg.policy.get("ssim_feature", ADDED_POLICY_KEYS["ssim_feature"])),
+        str(cfg.policy.ssim_feature),
     )

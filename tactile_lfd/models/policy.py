@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import torch
 from hydra.utils import instantiate
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 from torch import nn
 
 from tactile_lfd.models.bc_net import ACTION_DIM, BCNet, build_bc_net
@@ -49,16 +49,10 @@ the user who runs the policy on raw frames, e.g.
 
 
 def policy_config(cfg: DictConfig) -> dict[str, Any]:
-    """The sections of :data:`CONFIG_SECTIONS` of ``cfg``, resolved, as plain containers.
-
-    A ``policy`` key of :data:`~tactile_lfd.versions.ADDED_POLICY_KEYS` that ``cfg`` lacks
-    (a policy saved before the key existed) gets the value every such policy had.
-    """
+    """The sections of :data:`CONFIG_SECTIONS` of ``cfg``, resolved, as plain containers."""
     out: dict[str, Any] = {}
     for group, keys in CONFIG_SECTIONS.items():
         section = plain_config(cfg[group])
-        if group == "policy":
-            section = {**ADDED_POLICY_KEYS, **section}
         out[group] = section if keys is None else {key: section[key] for key in keys}
     return out
 
@@ -175,6 +169,8 @@ class Policy(nn.Module):
         """
         contents = read_policy_file(path)
         config = checked_config(contents, path, (nn.Module, LiveTactile))
+        # a file saved before a policy key existed: the value every such policy had
+        config = OmegaConf.merge({"policy": ADDED_POLICY_KEYS}, config)
         policy = cls.from_config(config)
         load_weights(policy, contents["state_dict"], path)
         return policy.eval()
