@@ -100,6 +100,7 @@ POSITIVE = (
     "collect.demo_attempts", "collect.cae_trial_time", "collect.workers",
     "preprocess.image_size", "preprocess.chunk_frames", "encoder.net.latent_size",
     "encoder.batch_size", "encoder.max_epochs", "encoder.optimizer.lr", "policy.chunk",
+    "policy.replan_every",
     "policy.step_fraction", "policy.batch_size", "policy.max_epochs", "policy.encode_batch_size",
     "policy.optimizer.lr", "policy.head.bottleneck_size", "trainer.devices",
     "trainer.num_nodes", "trainer.accumulate_grad_batches", "trainer.log_every_n_steps",
@@ -160,7 +161,7 @@ def _check_numbers(cfg: DictConfig) -> None:
 
 
 def _check_models(cfg: DictConfig) -> None:
-    """Sizes the CAE can take, Lightning's precision, and a progress bar that can show."""
+    """The CAE's sizes, Lightning's precision and progress bar, replanning within a chunk."""
     from tactile_lfd.models.layers import halvings
 
     size, latent = cfg.preprocess.image_size, cfg.encoder.net.latent_size
@@ -183,6 +184,9 @@ def _check_models(cfg: DictConfig) -> None:
     if bars and not cfg.trainer.enable_progress_bar:
         raise _bad("trainer.enable_progress_bar", False,
                    f"be true while trainer.callbacks holds {bars} (or set trainer.callbacks=[])")
+    if cfg.policy.replan_every > cfg.policy.chunk:
+        raise _bad("policy.replan_every", cfg.policy.replan_every,
+                   f"lie in [1, policy.chunk={cfg.policy.chunk}] (a chunk's frames)")
 
 
 def validate(cfg: DictConfig) -> DictConfig:

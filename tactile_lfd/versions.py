@@ -32,7 +32,7 @@ datasets and cached evaluations, so that none recorded before is reused."""
 UNSET_ROBOT_KEYS = ("arm",)
 """``robot`` keys added with a ``None`` default after caches existed (``arm``: ``robot=panda``);
 cache keys leave them out while unset, so a ``robot=floating`` config keeps its keys."""
-ADDED_POLICY_KEYS = {"ssim_feature": "ssim", "lr_schedule": "constant"}
+ADDED_POLICY_KEYS = {"ssim_feature": "ssim", "lr_schedule": "constant", "replan_every": 1}
 """``policy`` keys added after BC networks were cached and policies saved, with the value
 every earlier one had: at it, a key stays out of the BC network's cache key (cached
 networks keep theirs), and a policy file saved before the key existed reads it as that."""

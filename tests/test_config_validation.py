@@ -29,6 +29,7 @@ BAD = [
     "encoder.optimizer.lr=-1", "encoder.optimizer.weight_decay=-0.1", "encoder.seed=-2",
     "policy.chunk=0", "policy.batch_size=-64", "policy.max_epochs=0",
     "policy.optimizer.lr=-1", "policy.optimizer.lr=0", "policy.ensemble_decay=-0.05",
+    "policy.replan_every=0", "policy.replan_every=41",
     "policy.encode_batch_size=0", "policy.step_fraction=0", "trainer.devices=0",
     "trainer.accumulate_grad_batches=0", "trainer.log_every_n_steps=0", "seed=-1",
     "eval.episodes=0", "eval.workers=-2", "eval.workers=0", "eval.seed=-1",

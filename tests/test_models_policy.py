@@ -215,7 +215,7 @@ def test_temporal_ensemble_blends_each_chunks_prediction_for_now(compose_cfg, de
             policy.reset()
             for s in range(t + 1):
                 act(policy, episode, s)
-            chunks.append(policy._memory.chunks[0])
+            chunks.append(policy._memory.ensemble.chunks[0])
     policy.reset()
     actions = [act(policy, episode, t) for t in range(4)]
     np.testing.assert_allclose(actions[0], chunks[0][0], rtol=1e-5, atol=1e-6)

@@ -66,10 +66,15 @@ def test_progress_bars_keep_the_rollout_keys(compose_cfg):
     assert rollout_keys(compose_cfg("saliency.episodes=3"))[1] != rollout_keys(quiet)[1]
 
 
-def test_inference_settings_leave_the_bc_key_and_enter_the_rollouts(compose_cfg, default_keys):
-    cfg = compose_cfg("trainer=cpu", "policy.ensemble_decay=0.0")
+@pytest.mark.parametrize("override", ["policy.ensemble_decay=0.0", "policy.replan_every=10"])
+def test_inference_settings_leave_the_bc_key_and_enter_the_rollouts(
+    compose_cfg, default_keys, override
+):
+    cfg = compose_cfg("trainer=cpu", override)
     assert keys(cfg) == default_keys  # a sweep of the decay trains one network
     default = compose_cfg("trainer=cpu")
+    # replanning every step, the default, keeps the roll-outs' keys of before it existed
+    assert "replan_every" not in policy_key(default, "bc-key")
     for payload in (lambda c: eval_payload(c, policy_key(c, "bc-key")),
                     lambda c: saliency_payload(c, "bc-key"),
                     lambda c: dagger_payload(c, "bc-key")):

@@ -155,14 +155,16 @@ def teacher_forced(policy: Policy, episode: ProcessedEpisode) -> dict[str, Any]:
         ``median_mm``, ``p90_mm`` and ``max_mm`` of the per-frame distance (the farther
         tip's position error, mm) of the commands it executes (the temporal ensemble's),
         ``next_median_mm`` and ``next_p90_mm`` of each step's own prediction of the next
-        command (its chunk's first frame, before the ensemble), and ``first_dz_mm``: both
+        command (its chunk's first frame, before the ensemble; with ``policy.replan_every``
+        R > 1 the newest chunk's frame for that step), and ``first_dz_mm``: both
         tips' height errors at frame 0.
     """
     memory, executed, predicted = policy.memory(), [], []
     for t in range(len(episode.time)):
         executed.append(policy.act_batch(episode.tactile[t][None], episode.ssim[t][None],
                                          episode.proprio[t][None], [memory])[0])
-        predicted.append(memory.chunks[0][0])  # this step's chunk, newest first
+        ensemble = memory.ensemble  # the newest chunk's prediction for the frame just taken
+        predicted.append(ensemble.chunks[0][(ensemble.steps - 1) % ensemble.replan_every])
     executed, predicted = np.stack(executed), np.stack(predicted)
     executed_mm, predicted_mm = (distance_mm((commands - episode.action) * 1e3)
                                  for commands in (executed, predicted))

@@ -4,8 +4,9 @@ Plays the evaluation episodes (the same plan, seeds and protocols as ``stage=eva
 with an ensemble of trained policies: at every control step each member predicts its chunk
 of the next K commands from the same observation (:meth:`Policy.chunk_batch`), the chunks
 are averaged, and the mean goes through the temporal ensemble of the first member's
-``policy.ensemble_decay`` (:func:`~tactile_lfd.models.policy.temporal_ensemble`), exactly
-as one policy's chunk would. Every member must have been trained with the overrides given
+``policy.ensemble_decay`` and ``policy.replan_every``
+(:class:`~tactile_lfd.models.chunk_ensemble.ChunkEnsemble`), exactly as one policy's chunk
+would. Every member must have been trained with the overrides given
 (the same preprocessing and chunk); one process, one episode at a time.
 
     python tools/seed_ensemble.py --policies runA/bc/policy.pt,runB/bc/policy.pt \
@@ -17,7 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections import Counter, deque
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,7 @@ from tactile_lfd.config import compose  # noqa: E402
 from tactile_lfd.demos.base import Observation, rollout  # noqa: E402
 from tactile_lfd.evaluation.agents import Agent, PolicyAgent, policy_agent  # noqa: E402
 from tactile_lfd.evaluation.protocols import plan  # noqa: E402
-from tactile_lfd.models.policy import temporal_ensemble  # noqa: E402
+from tactile_lfd.models.chunk_ensemble import ChunkEnsemble  # noqa: E402
 from tactile_lfd.sim import load  # noqa: E402
 
 
@@ -50,26 +51,32 @@ class SeedEnsemble(Agent):
             raise ValueError(f"--policies: need two or more policies of one chunk length, got "
                              f"{len(members)} with chunks {sorted(chunks)}")
         self.members = members
-        self.decay = members[0].policy.ensemble_decay
-        self.chunks: deque[np.ndarray] = deque(maxlen=chunks.pop())
+        self.chunks = self._ensemble()
         self.memories = [member.policy.memory() for member in members]
+
+    def _ensemble(self) -> ChunkEnsemble:
+        """A new episode's ensemble of the members' mean chunks (the first member's)."""
+        first = self.members[0].policy
+        return ChunkEnsemble(first.net.chunk, first.ensemble_decay, first.replan_every)
 
     def reset(self, observation: Observation, seed: int) -> None:
         """Forget the last episode: SSIM references, tactile state, chunks."""
         self.members[0].features.reset()
         self.memories = [member.policy.memory() for member in self.members]
-        self.chunks.clear()
+        self.chunks = self._ensemble()
 
     def act(self, observation: Observation) -> np.ndarray:
         """The members' mean chunk, ensembled over time: ``(12,)``."""
         images, ssim = self.members[0].features(
             observation["tactile_left"], observation["tactile_right"])
+        if not self.chunks.due:
+            return self.chunks.command(None)
         chunks = [
             member.policy.chunk_batch(images[None], ssim[None], observation["proprio"][None],
                                       [memory])[0]
             for member, memory in zip(self.members, self.memories, strict=True)
         ]
-        return temporal_ensemble(self.chunks, np.mean(chunks, axis=0), self.decay)
+        return self.chunks.command(np.mean(chunks, axis=0))
 
 
 def main() -> None:

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import copy
-import functools
-from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,6 +23,7 @@ from tactile_lfd.models.checkpoints import (
     load_weights,
     plain_config,
 )
+from tactile_lfd.models.chunk_ensemble import ChunkEnsemble
 from tactile_lfd.models.inference import FrozenGraph
 from tactile_lfd.models.tactile_stream import LiveTactile
 from tactile_lfd.versions import ADDED_POLICY_KEYS
@@ -36,7 +35,7 @@ CONFIG_SECTIONS = {
     "encoder": ("net",),
     "fusion": ("module",),
     "policy": ("head", "tactile", "target", "step_fraction", "chunk", "ssim_feature",
-               "ensemble_decay"),
+               "ensemble_decay", "replan_every"),
     "preprocess": None,
 }
 """What a saved policy holds of the config: per group its keys (``None``: all of it).
@@ -63,13 +62,13 @@ class EpisodeMemory:
 
     Attributes:
         tactile: The episode's own tactile stream (the frozen one holds its first frame).
-        chunks: The chunks ``(K, 12)`` of the last K steps, newest first (the ensemble's).
+        ensemble: The live chunks and the command they give (:class:`ChunkEnsemble`).
         images: ``(2, S, S)`` the last step's binary images; ``None`` before the first.
         latents: ``(2, C, L, L)`` their latent maps.
     """
 
     tactile: LiveTactile
-    chunks: deque[np.ndarray]
+    ensemble: ChunkEnsemble
     images: np.ndarray | None = None
     latents: torch.Tensor | None = None
 
@@ -85,7 +84,9 @@ class Policy(nn.Module):
     last K steps each hold a prediction for the current frame; the command is their mean
     weighted by ``exp(ensemble_decay * age)``, age in steps (0 for the chunk just
     predicted): a positive decay trusts the older predictions more, as in ACT, so the
-    command changes smoothly; 0 averages them alike.
+    command changes smoothly; 0 averages them alike. With ``replan_every`` R > 1 a chunk is
+    predicted every R-th step only, executed open loop in between
+    (:class:`~tactile_lfd.models.chunk_ensemble.ChunkEnsemble`).
 
     Several episodes step together through :meth:`act_batch`, each with its own
     :class:`EpisodeMemory`; :meth:`act` is one episode's step with the policy's own memory.
@@ -103,6 +104,7 @@ class Policy(nn.Module):
         net: The trained BC network.
         tactile: The tactile stream the network was trained with.
         ensemble_decay: The ensemble's weight exponent per step of age.
+        replan_every: Steps between predicted chunks, in ``[1, K]``.
         config: The plain config sections that build this policy (:func:`policy_config`),
             saved with its weights by :meth:`save`; ``{}`` if unknown.
 
@@ -118,6 +120,7 @@ class Policy(nn.Module):
         tactile: LiveTactile,
         ensemble_decay: float = 0.0,
         config: Mapping[str, Any] | None = None,
+        replan_every: int = 1,
     ) -> None:
         super().__init__()
         self.encoder, self.net, self.tactile = encoder, net, tactile
@@ -126,6 +129,8 @@ class Policy(nn.Module):
         # and the head with it: one step's fusion, head and decoding, frozen (same numbers)
         self.inference_head = FrozenGraph(_DecodedHead(net).eval())
         self.ensemble_decay = float(ensemble_decay)
+        self.replan_every = int(replan_every)
+        ChunkEnsemble(net.chunk, ensemble_decay, replan_every)  # fails on a bad replan_every
         self.config = dict(config or {})
         self.keep_latents = True
         self._memory = self.memory()
@@ -148,7 +153,8 @@ class Policy(nn.Module):
         encoder = instantiate(cfg.encoder.net) if encoder is None else encoder
         net = build_bc_net(cfg, encoder.latent_shape) if net is None else net
         tactile = instantiate(cfg.policy.tactile)
-        return cls(encoder.eval(), net, tactile, cfg.policy.ensemble_decay, policy_config(cfg))
+        return cls(encoder.eval(), net, tactile, cfg.policy.ensemble_decay, policy_config(cfg),
+                   cfg.policy.replan_every)
 
     @classmethod
     def from_checkpoint(cls, path: str | Path) -> Policy:
@@ -196,7 +202,8 @@ class Policy(nn.Module):
         """A new episode's memory, for :meth:`act_batch`."""
         tactile = copy.deepcopy(self.tactile)
         tactile.reset()
-        return EpisodeMemory(tactile, deque(maxlen=self.net.chunk))
+        ensemble = ChunkEnsemble(self.net.chunk, self.ensemble_decay, self.replan_every)
+        return EpisodeMemory(tactile, ensemble)
 
     def reset(self) -> None:
         """Start a new episode (of :meth:`act`)."""
@@ -243,11 +250,15 @@ class Policy(nn.Module):
         Returns:
             ``(B, 12)`` float32 target poses.
         """
-        chunks = self.chunk_batch(images, ssim, proprio, memories)
-        return np.stack([
-            temporal_ensemble(memory.chunks, chunk, self.ensemble_decay)
-            for memory, chunk in zip(memories, chunks, strict=True)
-        ])
+        due = [b for b, memory in enumerate(memories) if memory.ensemble.due]
+        chunks: list[np.ndarray | None] = [None] * len(memories)
+        if due:
+            predicted = self.chunk_batch(images[due], ssim[due], proprio[due],
+                                         [memories[b] for b in due])
+            for b, chunk in zip(due, predicted, strict=True):
+                chunks[b] = chunk
+        return np.stack([memory.ensemble.command(chunk)
+                         for memory, chunk in zip(memories, chunks, strict=True)])
 
     @torch.no_grad()
     def chunk_batch(self, images: np.ndarray, ssim: np.ndarray, proprio: np.ndarray,
@@ -318,30 +329,6 @@ class _DecodedHead(nn.Module):
                 ) -> torch.Tensor:
         """:meth:`BCNet.forward`'s inputs -> ``(B, K, 12)`` metric commands."""
         return self.net.decode(self.net(latents, ssim, proprio), proprio)
-
-
-def temporal_ensemble(chunks: deque[np.ndarray], chunk: np.ndarray, decay: float) -> np.ndarray:
-    """Add this step's ``(K, 12)`` chunk to ``chunks``; the ensembled ``(12,)`` command now.
-
-    See :class:`Policy` (temporal ensembling).
-    """
-    chunks.appendleft(chunk)
-    weights, total = ensemble_weights(len(chunks), decay)
-    predictions = np.array([c[age] for age, c in enumerate(chunks)])
-    return (weights @ predictions / total).astype(np.float32)
-
-
-@functools.lru_cache(maxsize=256)
-def ensemble_weights(count: int, decay: float) -> tuple[np.ndarray, float]:
-    """The ``(count,)`` weights of chunks aged ``0 .. count - 1`` steps, and their sum.
-
-    ``exp(decay * (age - oldest age))`` (read-only: they are cached, one step of every
-    episode asks for them).
-    """
-    ages = np.arange(count)
-    weights = np.exp(decay * (ages - ages[-1]))
-    weights.flags.writeable = False
-    return weights, weights.sum()
 
 
 def read_policy_file(path: str | Path) -> dict[str, Any]:

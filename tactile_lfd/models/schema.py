@@ -178,6 +178,10 @@ class PolicyConfig:
         ensemble_decay: The policy executes the mean of every live chunk's prediction for
             the current frame, weighted ``exp(decay * age in steps)`` (see
             :class:`tactile_lfd.models.policy.Policy`).
+        replan_every: Steps between the chunks the policy predicts, in ``[1, chunk]``: 1
+            (the default) predicts one every step and ensembles them; R > 1 (beyond the
+            paper) executes the live chunks open loop for R steps (see
+            :class:`tactile_lfd.models.chunk_ensemble.ChunkEnsemble`).
         monitor: The validation metric of the best checkpoint (:data:`MONITORS`):
             ``val/loss_next`` (the next command's loss) or ``val/loss`` (the chunk's).
         optimizer: The optimizer.
@@ -201,6 +205,7 @@ class PolicyConfig:
     chunk: int = 40
     ssim_feature: SsimFeature = SsimFeature.ssim
     ensemble_decay: float = 0.05
+    replan_every: int = 1
     monitor: str = "val/loss_next"
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     lr_schedule: LrSchedule = LrSchedule.constant

@@ -30,7 +30,7 @@ RUNTIME_ONLY = {
 """Keys of a section that change how a stage runs or what it displays, not what it computes
 (``trainer.log_every_n_steps`` only thins the logged training curve)."""
 
-INFERENCE_ONLY = {"policy": ("ensemble_decay",)}
+INFERENCE_ONLY = {"policy": ("ensemble_decay", "replan_every")}
 """Keys of a section that only the trained network's roll-outs read, not its training: they
 leave the BC key (a sweep of them trains once) and enter every roll-out's through
 :func:`policy_key`."""
@@ -70,7 +70,8 @@ def policy_key(cfg: DictConfig, bc_key: str | None) -> dict[str, Any]:
         cfg: The composed config.
         bc_key: The ``train_bc`` artifact's key (or checkpoint).
     """
-    inference = {key: cfg.policy[key] for key in INFERENCE_ONLY["policy"]}
+    policy = section(cfg, "policy")
+    inference = {key: policy[key] for key in INFERENCE_ONLY["policy"] if key in policy}
     return {"bc": bc_key, **inference}
 
 

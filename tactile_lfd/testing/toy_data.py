@@ -98,4 +98,5 @@ def toy_policy(cfg: DictConfig, demos: list[ProcessedEpisode]) -> tuple[Policy, 
     data = DemoDataModule(demos, latents, tactile, split=SplitConfig(0.3, 0.0, 0), batch_size=4,
                           chunk=cfg.policy.chunk)
     net.fit_normalizers(data.train_arrays())
-    return Policy(encoder, net, tactile, cfg.policy.ensemble_decay), data
+    return Policy(encoder, net, tactile, cfg.policy.ensemble_decay,
+                  replan_every=cfg.policy.replan_every), data
