@@ -39,6 +39,26 @@ def to_dataclass(node: DictConfig | Mapping[str, Any] | T | None, cls: type[T]) 
     return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), node))
 
 
+def without_defaults(section: Mapping[str, Any], defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """``section`` without those of ``defaults``' keys that hold their default value.
+
+    For cache keys: schema fields added later leave the keys of every config that keeps
+    them at their defaults as they were. A mapping in ``defaults`` applies to the nested
+    section of that name (``{"params": {"pitch": 0.0}}``).
+    """
+    out: dict[str, Any] = {}
+    for key, value in section.items():
+        default = defaults.get(key, _ABSENT)
+        if isinstance(default, Mapping) and isinstance(value, Mapping):
+            out[key] = without_defaults(value, default)
+        elif value != default:
+            out[key] = value
+    return out
+
+
+_ABSENT = object()
+
+
 def without_unset(section: Mapping[str, Any], keys: tuple[str, ...]) -> dict[str, Any]:
     """``section`` without those of ``keys`` whose value is ``None``.
 

@@ -73,6 +73,15 @@ def test_grasps_and_regrasps_on_the_panda_arms(compose_cfg, trial, uncertainty):
     assert run_episode(cfg, trial, 1) == "success"
 
 
+def test_pitched_tips_roll_the_slim_marker_up_on_the_arms(compose_cfg):
+    """Level tips' housings lever the arm up off the 11.7 mm marker; pitched ones do not."""
+    level = compose_cfg(*SMALL, "robot=panda")
+    pitched = compose_cfg(*SMALL, "robot=panda", "demonstrator.params.pitch=0.5",
+                          "demonstrator.params.pitch_clearance=0.001")
+    assert run_episode(level, "unseen/marker", 3) == "timeout"
+    assert run_episode(pitched, "unseen/marker", 3) == "success"
+
+
 def test_turns_to_the_contact_patch_of_a_misjudged_yaw(compose_cfg):
     """With the eye 15 degrees off, the tips turn to the object's yaw while squeezing."""
     cfg = compose_cfg(*SMALL, "task.time_limit=3.5", "demonstrator.params.sight=true")

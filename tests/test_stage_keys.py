@@ -3,6 +3,7 @@
 import pytest
 
 from tactile_lfd.data.artifacts import config_key
+from tactile_lfd.data.layout import fingerprint
 from tactile_lfd.study.stage_keys import (
     bc_payload,
     cae_payload,
@@ -10,6 +11,7 @@ from tactile_lfd.study.stage_keys import (
     eval_payload,
     policy_key,
     saliency_payload,
+    section,
 )
 
 DATASETS = {"cae_trial": "trials-key", "demo": "demos-key"}
@@ -79,6 +81,18 @@ def test_inference_settings_leave_the_bc_key_and_enter_the_rollouts(
                     lambda c: saliency_payload(c, "bc-key"),
                     lambda c: dagger_payload(c, "bc-key")):
         assert config_key(payload(cfg)) != config_key(payload(default))
+
+
+def test_an_expert_key_added_later_leaves_the_data_and_evaluation_keys_at_its_default(
+    compose_cfg
+):
+    default = compose_cfg("trainer=cpu")
+    same = compose_cfg("trainer=cpu", "demonstrator.params.pitch=0.0")
+    pitched = compose_cfg("trainer=cpu", "demonstrator.params.pitch=0.5")
+    assert "pitch" not in section(default, "demonstrator")["params"]
+    assert fingerprint(same, "demo") == fingerprint(default, "demo")
+    assert fingerprint(pitched, "demo") != fingerprint(default, "demo")
+    assert section(pitched, "demonstrator")["params"]["pitch"] == 0.5
 
 
 @pytest.mark.parametrize("key, value", [("ssim_feature", "log_dissimilarity"),

@@ -23,8 +23,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from tactile_lfd.data.artifacts import config_key
 from tactile_lfd.data.dataset import Dataset
-from tactile_lfd.structured import without_unset
-from tactile_lfd.versions import SIMULATION_REVISION, UNSET_ROBOT_KEYS
+from tactile_lfd.structured import without_defaults, without_unset
+from tactile_lfd.versions import ADDED_DEMONSTRATOR_KEYS, SIMULATION_REVISION, UNSET_ROBOT_KEYS
 
 KIND_INDEX = {"demo": 0, "cae_trial": 1}
 PREFIX = {"demo": "demo", "cae_trial": "cae"}
@@ -55,7 +55,8 @@ def fingerprint(cfg: DictConfig, kind: str) -> str:
     payload["data"] = {k: resolved["data"][k] for k in DATA_KEYS}
     payload["collect"] = {k: resolved["collect"][k] for k in COLLECT_KEYS[kind]}
     if kind == "demo":
-        payload["demonstrator"] = resolved["demonstrator"]
+        payload["demonstrator"] = without_defaults(resolved["demonstrator"],
+                                                   ADDED_DEMONSTRATOR_KEYS)
     payload["simulation_revision"] = SIMULATION_REVISION
     return config_key(payload)
 

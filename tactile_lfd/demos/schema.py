@@ -111,6 +111,13 @@ class ScriptedParams:
         yaw_tolerance: Alignment error (rad) below which the squeeze may end: it squeezes
             until the tips face the contact patches (or ``squeeze_time``).
         roll: Opposite turn of the tips in ``roll`` (the feasibility probe's, rad).
+        pitch: Turn of the tips with their fronts down (rad) from the approach until the
+            roll, which ends at ``roll - pitch`` (0: level tips, the default). On an arm a
+            level tip's roll presses its housing's rear rim into the desk and levers the
+            compliant arm up off a slim object (``docs/ROBOT.md``); a pitched one meets
+            the desk with its skin, which then finds it.
+        pitch_clearance: How far above the height at which each tip felt the desk it
+            closes (m; 0: the default press).
         roll_close: Extra closing of each tip while rolling.
         roll_time: Duration of the roll.
         lift: Rise of the tips.
@@ -146,6 +153,8 @@ class ScriptedParams:
     yaw_gain: float = 5.0
     yaw_tolerance: float = 0.035
     roll: float = 0.8
+    pitch: float = 0.0
+    pitch_clearance: float = 0.0
     roll_close: float = 0.0005
     roll_time: float = 1.0
     lift: float = 0.06

@@ -190,7 +190,7 @@ class ScriptedDemonstrator:
         self._desk = dict.fromkeys(SIDES, None if p.desk_search else 0.0)
         self._z_offsets = dict.fromkeys(SIDES, 0.0)
         above = DESK_SEARCH[0] if p.desk_search else HOVER
-        beside = GraspCommand(seen_xy, seen_yaw, wide, wide, self._desk_z() + above)
+        beside = GraspCommand(seen_xy, seen_yaw, wide, wide, self._desk_z() + above, -p.pitch)
         self.radius_estimate = None
         self._lost = dict.fromkeys(SIDES, 0.0)
         self._plan(self._cmd, beside)
@@ -265,8 +265,8 @@ class ScriptedDemonstrator:
         searching = any(desk is None for desk in self._desk.values())
         if searching and self.stiffness is not None:
             for i, side in enumerate(SIDES):
-                push = self.stiffness * (positions[i, 2] - self._cmd.z - self._z_offsets[side])
-                if self._felt_at[side] is None and push > ARM_DESK_FORCE:
+                if self._felt_at[side] is None and self._arm_felt_desk(
+                        contacts[side], positions[i, 2] - self._cmd.z - self._z_offsets[side]):
                     self._felt_at[side] = positions[i, 2] - self._z_offsets[side]
                 if self._felt_at[side] is not None:
                     self._z_offsets[side] = self._felt_at[side] - self._cmd.z
@@ -282,7 +282,8 @@ class ScriptedDemonstrator:
         if searching and (all(z is not None for z in self._felt_at.values()) or self._done()):
             for side in SIDES:
                 felt = self._felt_at[side] if self._felt_at[side] is not None else self._cmd.z
-                offset = DESK_TOUCH_OFFSET if self.stiffness is None else 0.0
+                offset = (DESK_TOUCH_OFFSET if self.stiffness is None else 0.0) \
+                    + self.params.pitch_clearance
                 self._desk[side] = felt + offset - self._desk_z()
             self._z_offsets = dict(self._desk)
             self._cmd = replace(self._cmd, z=self._desk_z())
@@ -290,6 +291,17 @@ class ScriptedDemonstrator:
         if self._done():
             self._touched = dict.fromkeys(SIDES, False)
             self._enter(Phase.CLOSE, np.inf)
+
+    def _arm_felt_desk(self, contact: Contact, lag: float) -> bool:
+        """Whether a lowering tip on an arm, ``lag`` (m) above its command, has met the desk.
+
+        Level tips rest on their housings, so the arm's push ``K lag`` tells
+        (:data:`ARM_DESK_FORCE`); pitched tips (``pitch`` > 0) meet it with the skin, which
+        reads it (:data:`DESK_TOUCH_DEPTH`) before the soft skin takes that push.
+        """
+        if self.params.pitch > 0:
+            return contact.depth > DESK_TOUCH_DEPTH
+        return self.stiffness * lag > ARM_DESK_FORCE
 
     def _close(self, contacts: dict[str, Contact], positions: np.ndarray, *_: np.ndarray) -> None:
         p = self.params
@@ -323,7 +335,7 @@ class ScriptedDemonstrator:
                 start,
                 left=start.left - p.roll_close,
                 right=start.right - p.roll_close,
-                roll=p.roll,
+                roll=p.roll - p.pitch,
             )
             self._risen = 0.0
             self._plan(start, end)
@@ -414,7 +426,8 @@ class ScriptedDemonstrator:
         start = self._cmd
         midpoint = start.centre + (start.right - start.left) / 2 * start.closing_axis[:2]
         width = max(self._wide, (start.left + start.right) / 2)
-        self._plan(start, replace(start, centre=midpoint, left=width, right=width, roll=0.0))
+        self._plan(start, replace(start, centre=midpoint, left=width, right=width,
+                                  roll=-p.pitch))
         self._lost = dict.fromkeys(SIDES, 0.0)
         self._enter(Phase.OPEN, self._vary.duration(p.open_time))
 

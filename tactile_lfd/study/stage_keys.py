@@ -12,8 +12,9 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from tactile_lfd.structured import without_unset
+from tactile_lfd.structured import without_defaults, without_unset
 from tactile_lfd.versions import (
+    ADDED_DEMONSTRATOR_KEYS,
     ADDED_POLICY_KEYS,
     ORACLE_REVISION,
     SIMULATION_REVISION,
@@ -35,7 +36,7 @@ INFERENCE_ONLY = {"policy": ("ensemble_decay", "replan_every")}
 leave the BC key (a sweep of them trains once) and enter every roll-out's through
 :func:`policy_key`."""
 
-ADDED_LATER = {"policy": ADDED_POLICY_KEYS}
+ADDED_LATER = {"policy": ADDED_POLICY_KEYS, "demonstrator": ADDED_DEMONSTRATOR_KEYS}
 """Keys added to a section after caches existed, with their defaults: a key at its default
 is left out of the payload, so the artifacts cached before it was added keep their keys
 (the ``robot`` section's are :data:`~tactile_lfd.versions.UNSET_ROBOT_KEYS`)."""
@@ -57,9 +58,8 @@ def section(cfg: DictConfig, name: str, leave: tuple[str, ...] = ()) -> Any:
     value = OmegaConf.to_container(cfg[name], resolve=True, enum_to_str=True)
     if isinstance(value, dict):
         left_out = (*RUNTIME_ONLY.get(name, ()), *leave)
-        defaults = ADDED_LATER.get(name, {})
-        value = {k: v for k, v in value.items()
-                 if k not in left_out and not (k in defaults and v == defaults[k])}
+        value = without_defaults({k: v for k, v in value.items() if k not in left_out},
+                                 ADDED_LATER.get(name, {}))
     return value
 
 
