@@ -76,10 +76,10 @@ def test_grasps_and_regrasps_on_the_panda_arms(compose_cfg, trial, uncertainty):
 def test_pitched_tips_roll_the_slim_marker_up_on_the_arms(compose_cfg):
     """Level tips' housings lever the arm up off the 11.7 mm marker; pitched ones do not."""
     level = compose_cfg(*SMALL, "robot=panda")
-    pitched = compose_cfg(*SMALL, "robot=panda", "demonstrator.params.pitch=0.5",
-                          "demonstrator.params.pitch_clearance=0.001")
-    assert run_episode(level, "unseen/marker", 3) == "timeout"
-    assert run_episode(pitched, "unseen/marker", 3) == "success"
+    pitched = compose_cfg(*SMALL, "robot=panda", "demonstrator.params.pitch=0.2",
+                          "demonstrator.params.pitch_clearance=0.0015")
+    assert run_episode(level, "unseen/marker", 1) == "timeout"
+    assert run_episode(pitched, "unseen/marker", 1) == "success"
 
 
 def test_turns_to_the_contact_patch_of_a_misjudged_yaw(compose_cfg):

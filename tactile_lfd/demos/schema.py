@@ -116,8 +116,8 @@ class ScriptedParams:
             level tip's roll presses its housing's rear rim into the desk and levers the
             compliant arm up off a slim object (``docs/ROBOT.md``); a pitched one meets
             the desk with its skin, which then finds it.
-        pitch_clearance: How far above the height at which each tip felt the desk it
-            closes (m; 0: the default press).
+        pitch_clearance: How far above the height at which each tip felt the desk pitched
+            tips close (m).
         roll_close: Extra closing of each tip while rolling.
         roll_time: Duration of the roll.
         lift: Rise of the tips.

@@ -282,11 +282,10 @@ class ScriptedDemonstrator:
         if searching and (all(z is not None for z in self._felt_at.values()) or self._done()):
             for side in SIDES:
                 felt = self._felt_at[side] if self._felt_at[side] is not None else self._cmd.z
-                offset = (DESK_TOUCH_OFFSET if self.stiffness is None else 0.0) \
-                    + self.params.pitch_clearance
+                offset = DESK_TOUCH_OFFSET if self.stiffness is None else 0.0
                 self._desk[side] = felt + offset - self._desk_z()
             self._z_offsets = dict(self._desk)
-            self._cmd = replace(self._cmd, z=self._desk_z())
+            self._cmd = replace(self._cmd, z=self._press_z())
             self._duration = 0.0
         if self._done():
             self._touched = dict.fromkeys(SIDES, False)
@@ -409,7 +408,7 @@ class ScriptedDemonstrator:
                 self._plan(start, replace(start, z=self._desk_z() + HOVER))
                 self._enter(Phase.APPROACH, self._vary.duration(self.params.approach_time))
                 return
-            self._plan(start, replace(start, z=self._desk_z()))
+            self._plan(start, replace(start, z=self._press_z()))
             self._enter(Phase.LOWER, self._vary.duration(self.params.lower_time))
             return
         bottom = self._desk_z() + DESK_SEARCH[1]
@@ -482,6 +481,10 @@ class ScriptedDemonstrator:
 
     def _desk_z(self) -> float:
         return self.tip_radius - self.params.desk_press
+
+    def _press_z(self) -> float:
+        """The tips' height on the desk, before each tip's felt offset (pitched: higher)."""
+        return self._desk_z() + (self.params.pitch_clearance if self.params.pitch > 0 else 0.0)
 
     def _follow_plan(
         self, contacts: dict[str, Contact] | None = None, target: float | None = None
