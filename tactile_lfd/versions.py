@@ -36,9 +36,13 @@ ADDED_POLICY_KEYS = {"ssim_feature": "ssim", "lr_schedule": "constant", "replan_
 """``policy`` keys added after BC networks were cached and policies saved, with the value
 every earlier one had: at it, a key stays out of the BC network's cache key (cached
 networks keep theirs), and a policy file saved before the key existed reads it as that."""
-ADDED_DEMONSTRATOR_KEYS = {"params": {"pitch": 0.0, "pitch_clearance": 0.0}}
+ADDED_DEMONSTRATOR_KEYS = {"params": {"arm_pitch": 0.0, "arm_pitch_clearance": 0.0}}
 """``demonstrator`` keys added after demonstrations were collected, with the value every
-earlier collection had: at it, a key stays out of the datasets' and evaluations' keys."""
+earlier collection had: at it, a key stays out of the datasets' and evaluations' keys (a
+``robot=panda`` run with level tips reuses what was recorded before pitched tips existed)."""
+ARM_ONLY_DEMONSTRATOR_KEYS = ("arm_pitch", "arm_pitch_clearance")
+"""``demonstrator.params`` keys read on an arm only: out of every key while ``robot.arm`` is
+unset (the floating rig's keys do not change with them)."""
 ORACLE_REVISION = 3
 """The revision of the anchored expert's labelling (``ScriptedDemonstrator.anchor``), part of
 the ``dagger`` stage's key (1: the planned phases by the expert's own clock; 2: from the

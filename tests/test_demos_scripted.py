@@ -75,9 +75,10 @@ def test_grasps_and_regrasps_on_the_panda_arms(compose_cfg, trial, uncertainty):
 
 def test_pitched_tips_roll_the_slim_marker_up_on_the_arms(compose_cfg):
     """Level tips' housings lever the arm up off the 11.7 mm marker; pitched ones do not."""
-    level = compose_cfg(*SMALL, "robot=panda")
-    pitched = compose_cfg(*SMALL, "robot=panda", "demonstrator.params.pitch=0.2",
-                          "demonstrator.params.pitch_clearance=0.0015")
+    level = compose_cfg(*SMALL, "robot=panda", "demonstrator.params.arm_pitch=0")
+    pitched = compose_cfg(*SMALL, "robot=panda")  # the arms' default: 0.15 rad, 1.5 mm
+    assert build_demonstrator(pitched.demonstrator, pitched).pitch == 0.15
+    assert build_demonstrator(pitched.demonstrator, compose_cfg(*SMALL)).pitch == 0.0
     assert run_episode(level, "unseen/marker", 1) == "timeout"
     assert run_episode(pitched, "unseen/marker", 1) == "success"
 

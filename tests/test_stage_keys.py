@@ -8,10 +8,10 @@ from tactile_lfd.study.stage_keys import (
     bc_payload,
     cae_payload,
     dagger_payload,
+    demonstrator,
     eval_payload,
     policy_key,
     saliency_payload,
-    section,
 )
 
 DATASETS = {"cae_trial": "trials-key", "demo": "demos-key"}
@@ -83,16 +83,22 @@ def test_inference_settings_leave_the_bc_key_and_enter_the_rollouts(
         assert config_key(payload(cfg)) != config_key(payload(default))
 
 
-def test_an_expert_key_added_later_leaves_the_data_and_evaluation_keys_at_its_default(
+def test_the_arms_expert_keys_leave_the_floating_rigs_keys_and_level_tips_the_old_ones(
     compose_cfg
 ):
-    default = compose_cfg("trainer=cpu")
-    same = compose_cfg("trainer=cpu", "demonstrator.params.pitch=0.0")
-    pitched = compose_cfg("trainer=cpu", "demonstrator.params.pitch=0.5")
-    assert "pitch" not in section(default, "demonstrator")["params"]
-    assert fingerprint(same, "demo") == fingerprint(default, "demo")
-    assert fingerprint(pitched, "demo") != fingerprint(default, "demo")
-    assert section(pitched, "demonstrator")["params"]["pitch"] == 0.5
+    floating = compose_cfg("trainer=cpu")
+    assert fingerprint(compose_cfg("trainer=cpu", "demonstrator.params.arm_pitch=0.3"),
+                       "demo") == fingerprint(floating, "demo")  # not read off an arm
+    assert "arm_pitch" not in demonstrator(floating)["params"]
+    pitched = compose_cfg("trainer=cpu", "robot=panda")
+    assert demonstrator(pitched)["params"]["arm_pitch"] == 0.15
+    level = compose_cfg("trainer=cpu", "robot=panda", "demonstrator.params.arm_pitch=0",
+                        "demonstrator.params.arm_pitch_clearance=0")
+    # level tips on the arms: the keys of before pitched tips existed
+    assert not {"arm_pitch", "arm_pitch_clearance"} & set(demonstrator(level)["params"])
+    assert fingerprint(level, "demo") != fingerprint(pitched, "demo")
+    assert eval_payload(level, {"expert": demonstrator(level)}) != eval_payload(
+        pitched, {"expert": demonstrator(pitched)})
 
 
 @pytest.mark.parametrize("key, value", [("ssim_feature", "log_dissimilarity"),

@@ -17,14 +17,21 @@ replays it (:mod:`tactile_lfd.evaluation.agents`):
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
 from tactile_lfd.data.artifacts import config_key
 from tactile_lfd.data.dataset import Dataset
 from tactile_lfd.structured import without_defaults, without_unset
-from tactile_lfd.versions import ADDED_DEMONSTRATOR_KEYS, SIMULATION_REVISION, UNSET_ROBOT_KEYS
+from tactile_lfd.versions import (
+    ADDED_DEMONSTRATOR_KEYS,
+    ARM_ONLY_DEMONSTRATOR_KEYS,
+    SIMULATION_REVISION,
+    UNSET_ROBOT_KEYS,
+)
 
 KIND_INDEX = {"demo": 0, "cae_trial": 1}
 PREFIX = {"demo": "demo", "cae_trial": "cae"}
@@ -55,10 +62,25 @@ def fingerprint(cfg: DictConfig, kind: str) -> str:
     payload["data"] = {k: resolved["data"][k] for k in DATA_KEYS}
     payload["collect"] = {k: resolved["collect"][k] for k in COLLECT_KEYS[kind]}
     if kind == "demo":
-        payload["demonstrator"] = without_defaults(resolved["demonstrator"],
-                                                   ADDED_DEMONSTRATOR_KEYS)
+        payload["demonstrator"] = demonstrator_key(resolved["demonstrator"],
+                                                   on_arm=payload["robot"].get("arm") is not None)
     payload["simulation_revision"] = SIMULATION_REVISION
     return config_key(payload)
+
+
+def demonstrator_key(demonstrator: Mapping[str, Any], on_arm: bool) -> dict[str, Any]:
+    """The resolved ``demonstrator`` section as cache keys hold it.
+
+    Without its :data:`~tactile_lfd.versions.ADDED_DEMONSTRATOR_KEYS` at their defaults,
+    and, off an arm (``on_arm`` false), without the
+    :data:`~tactile_lfd.versions.ARM_ONLY_DEMONSTRATOR_KEYS` it does not read there.
+    """
+    section = without_defaults(demonstrator, ADDED_DEMONSTRATOR_KEYS)
+    params = section.get("params")
+    if not on_arm and isinstance(params, Mapping):
+        section["params"] = {k: v for k, v in params.items()
+                             if k not in ARM_ONLY_DEMONSTRATOR_KEYS}
+    return section
 
 
 def fingerprint_keys(kind: str) -> list[str]:

@@ -111,13 +111,14 @@ class ScriptedParams:
         yaw_tolerance: Alignment error (rad) below which the squeeze may end: it squeezes
             until the tips face the contact patches (or ``squeeze_time``).
         roll: Opposite turn of the tips in ``roll`` (the feasibility probe's, rad).
-        pitch: Turn of the tips with their fronts down (rad) from the approach until the
-            roll, which ends at ``roll - pitch`` (0: level tips, the default). On an arm a
-            level tip's roll presses its housing's rear rim into the desk and levers the
-            compliant arm up off a slim object (``docs/ROBOT.md``); a pitched one meets
-            the desk with its skin, which then finds it.
-        pitch_clearance: How far above the height at which each tip felt the desk pitched
-            tips close (m).
+        arm_pitch: On an arm (``robot=panda``; ignored on the floating rig): turn of the
+            tips with their fronts down (rad) from the approach until the roll, which ends
+            at ``roll - arm_pitch``. A level tip's roll presses its housing's rear rim into
+            the desk and levers the compliant arm up off the object; a pitched one meets
+            the desk with its skin, which finds it (``docs/ROBOT.md``, "Pitched tips"; 0:
+            level tips, the arms' expert before 2026-12-24).
+        arm_pitch_clearance: How far above the height at which each pitched tip felt the
+            desk it stands on the desk (m).
         roll_close: Extra closing of each tip while rolling.
         roll_time: Duration of the roll.
         lift: Rise of the tips.
@@ -153,8 +154,8 @@ class ScriptedParams:
     yaw_gain: float = 5.0
     yaw_tolerance: float = 0.035
     roll: float = 0.8
-    pitch: float = 0.0
-    pitch_clearance: float = 0.0
+    arm_pitch: float = 0.15
+    arm_pitch_clearance: float = 0.0015
     roll_close: float = 0.0005
     roll_time: float = 1.0
     lift: float = 0.06

@@ -126,11 +126,15 @@ class ScriptedDemonstrator:
             (``robot=panda``), ``None`` on the floating rig (whose behaviour does not
             change): the operator knows the arm's stiffness, finds the desk by the arm's
             deflection (:data:`ARM_DESK_FORCE`), closes to the measured gap
-            (:meth:`_gap`), rolls with the housings kept on the desk (:meth:`_rise`,
-            :meth:`_slope`), lifts through the arm's deflection and, re-lowering after a
-            drop, stops ``HOVER`` above the desk first (``docs/ROBOT.md``).
+            (:meth:`_gap`), turns the tips ``arm_pitch`` fronts-down until the roll and
+            finds the desk with their skins then, rolls with the housings kept on the desk
+            (:meth:`_rise`, :meth:`_slope`), lifts through the arm's deflection and,
+            re-lowering after a drop, stops ``HOVER`` above the desk first
+            (``docs/ROBOT.md``).
 
     Attributes:
+        pitch: The tips' fronts-down turn until the roll (rad): ``arm_pitch`` on an arm,
+            0 on the floating rig.
         label: ``(12,)`` the last command meant, before execution noise (``None`` before the
             first command, or without execution noise: then the command executed is it).
     """
@@ -146,6 +150,7 @@ class ScriptedDemonstrator:
     ):
         self.params = to_dataclass(params, ScriptedParams)
         self.stiffness = None if arm is None else float(arm.translational_stiffness)
+        self.pitch = 0.0 if arm is None else self.params.arm_pitch
         self.housing_length = float(tactile.housing_length)
         self.tip_radius = float(tactile.radius)
         self.window_fraction = float(tactile.window_fraction)
@@ -190,7 +195,7 @@ class ScriptedDemonstrator:
         self._desk = dict.fromkeys(SIDES, None if p.desk_search else 0.0)
         self._z_offsets = dict.fromkeys(SIDES, 0.0)
         above = DESK_SEARCH[0] if p.desk_search else HOVER
-        beside = GraspCommand(seen_xy, seen_yaw, wide, wide, self._desk_z() + above, -p.pitch)
+        beside = GraspCommand(seen_xy, seen_yaw, wide, wide, self._desk_z() + above, -self.pitch)
         self.radius_estimate = None
         self._lost = dict.fromkeys(SIDES, 0.0)
         self._plan(self._cmd, beside)
@@ -295,10 +300,10 @@ class ScriptedDemonstrator:
         """Whether a lowering tip on an arm, ``lag`` (m) above its command, has met the desk.
 
         Level tips rest on their housings, so the arm's push ``K lag`` tells
-        (:data:`ARM_DESK_FORCE`); pitched tips (``pitch`` > 0) meet it with the skin, which
+        (:data:`ARM_DESK_FORCE`); pitched tips (``arm_pitch`` > 0) meet it with the skin, which
         reads it (:data:`DESK_TOUCH_DEPTH`) before the soft skin takes that push.
         """
-        if self.params.pitch > 0:
+        if self.pitch > 0:
             return contact.depth > DESK_TOUCH_DEPTH
         return self.stiffness * lag > ARM_DESK_FORCE
 
@@ -334,7 +339,7 @@ class ScriptedDemonstrator:
                 start,
                 left=start.left - p.roll_close,
                 right=start.right - p.roll_close,
-                roll=p.roll - p.pitch,
+                roll=p.roll - self.pitch,
             )
             self._risen = 0.0
             self._plan(start, end)
@@ -426,7 +431,7 @@ class ScriptedDemonstrator:
         midpoint = start.centre + (start.right - start.left) / 2 * start.closing_axis[:2]
         width = max(self._wide, (start.left + start.right) / 2)
         self._plan(start, replace(start, centre=midpoint, left=width, right=width,
-                                  roll=-p.pitch))
+                                  roll=-self.pitch))
         self._lost = dict.fromkeys(SIDES, 0.0)
         self._enter(Phase.OPEN, self._vary.duration(p.open_time))
 
@@ -484,7 +489,7 @@ class ScriptedDemonstrator:
 
     def _press_z(self) -> float:
         """The tips' height on the desk, before each tip's felt offset (pitched: higher)."""
-        return self._desk_z() + (self.params.pitch_clearance if self.params.pitch > 0 else 0.0)
+        return self._desk_z() + (self.params.arm_pitch_clearance if self.pitch > 0 else 0.0)
 
     def _follow_plan(
         self, contacts: dict[str, Contact] | None = None, target: float | None = None

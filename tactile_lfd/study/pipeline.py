@@ -452,7 +452,7 @@ def _evaluate_stage(cfg: DictConfig, run_dir: Path, results: dict[str, Any]) -> 
     elif kind.replays_demos:
         agent = {"replay": _replayed_demos(cfg)}
     else:
-        agent = {"expert": stage_keys.section(cfg, "demonstrator")}
+        agent = {"expert": stage_keys.demonstrator(cfg)}
     out = _cached(cfg, run_dir, "evaluate", stage_keys.eval_payload(cfg, agent),
                   lambda folder: evaluate_stage(cfg, folder, results))
     out.pop("key")

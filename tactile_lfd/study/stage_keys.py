@@ -12,9 +12,9 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from tactile_lfd.data.layout import demonstrator_key
 from tactile_lfd.structured import without_defaults, without_unset
 from tactile_lfd.versions import (
-    ADDED_DEMONSTRATOR_KEYS,
     ADDED_POLICY_KEYS,
     ORACLE_REVISION,
     SIMULATION_REVISION,
@@ -36,7 +36,7 @@ INFERENCE_ONLY = {"policy": ("ensemble_decay", "replan_every")}
 leave the BC key (a sweep of them trains once) and enter every roll-out's through
 :func:`policy_key`."""
 
-ADDED_LATER = {"policy": ADDED_POLICY_KEYS, "demonstrator": ADDED_DEMONSTRATOR_KEYS}
+ADDED_LATER = {"policy": ADDED_POLICY_KEYS}
 """Keys added to a section after caches existed, with their defaults: a key at its default
 is left out of the payload, so the artifacts cached before it was added keep their keys
 (the ``robot`` section's are :data:`~tactile_lfd.versions.UNSET_ROBOT_KEYS`)."""
@@ -125,13 +125,18 @@ def dagger_payload(cfg: DictConfig, bc_key: str) -> dict[str, Any]:
     return {
         "dagger": section(cfg, "dagger"),
         "policy": policy_key(cfg, bc_key),
-        "demonstrator": section(cfg, "demonstrator"),
+        "demonstrator": demonstrator(cfg),
         "data_seed": cfg.data.seed,
         "compression": cfg.data.compression,
         "record_privileged": cfg.collect.record_privileged,
         "oracle_revision": ORACLE_REVISION,
         **simulation(cfg),
     }
+
+
+def demonstrator(cfg: DictConfig) -> dict[str, Any]:
+    """What identifies the expert: its section as datasets' keys hold it (``demonstrator_key``)."""
+    return demonstrator_key(section(cfg, "demonstrator"), on_arm=cfg.robot.arm is not None)
 
 
 def simulation(cfg: DictConfig) -> dict[str, Any]:
