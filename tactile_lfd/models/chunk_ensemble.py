@@ -67,22 +67,25 @@ class ChunkEnsemble:
                              f"steps, got {'one' if chunk is not None else 'none'}")
         if chunk is not None:
             self.chunks.appendleft(chunk)
-        ages = self.newest_age + self.replan_every * np.arange(len(self.chunks))
-        ages = ages[: int(np.searchsorted(ages, self.chunk))]  # ascending: those below K
-        weights, total = ensemble_weights(tuple(ages.tolist()), self.decay)
+        ages, weights, total = ensemble_weights(self.newest_age, len(self.chunks),
+                                                self.replan_every, self.chunk, self.decay)
         predictions = np.array([c[age] for age, c in zip(ages, self.chunks, strict=False)])
         self.steps += 1
         return (weights @ predictions / total).astype(np.float32)
 
 
 @functools.lru_cache(maxsize=1024)
-def ensemble_weights(ages: tuple[int, ...], decay: float) -> tuple[np.ndarray, float]:
-    """The weights of chunks of ``ages`` (ascending), and their sum.
+def ensemble_weights(newest_age: int, count: int, spacing: int, chunk: int, decay: float
+                     ) -> tuple[tuple[int, ...], np.ndarray, float]:
+    """The ages of ``count`` chunks still live, newest first, their weights and the sum.
 
+    The newest was predicted ``newest_age`` steps ago, each older one ``spacing`` steps
+    before it; a chunk of ``chunk`` frames is live while its age is below ``chunk``. Weights
     ``exp(decay * (age - oldest age))`` (read-only: they are cached, one step of every
     episode asks for them).
     """
-    steps = np.asarray(ages)
-    weights = np.exp(decay * (steps - steps[-1]))
+    ages = newest_age + spacing * np.arange(count)
+    ages = ages[ages < chunk]
+    weights = np.exp(decay * (ages - ages[-1]))
     weights.flags.writeable = False
-    return weights, weights.sum()
+    return tuple(ages.tolist()), weights, weights.sum()

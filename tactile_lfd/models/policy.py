@@ -130,7 +130,6 @@ class Policy(nn.Module):
         self.inference_head = FrozenGraph(_DecodedHead(net).eval())
         self.ensemble_decay = float(ensemble_decay)
         self.replan_every = int(replan_every)
-        ChunkEnsemble(net.chunk, ensemble_decay, replan_every)  # fails on a bad replan_every
         self.config = dict(config or {})
         self.keep_latents = True
         self._memory = self.memory()
