@@ -36,7 +36,9 @@ ADDED_POLICY_KEYS = {"ssim_feature": "ssim", "lr_schedule": "constant", "replan_
 """``policy`` keys added after BC networks were cached and policies saved, with the value
 every earlier one had: at it, a key stays out of the BC network's cache key (cached
 networks keep theirs), and a policy file saved before the key existed reads it as that."""
-ADDED_DEMONSTRATOR_KEYS = {"params": {"arm_pitch": 0.0, "arm_pitch_clearance": 0.0}}
+ADDED_DEMONSTRATOR_KEYS = {
+    "params": {"arm_pitch": 0.0, "arm_pitch_clearance": 0.0, "touch_steepest": None}
+}
 """``demonstrator`` keys added after demonstrations were collected, with the value every
 earlier collection had: at it, a key stays out of the datasets' and evaluations' keys (a
 ``robot=panda`` run with level tips reuses what was recorded before pitched tips existed)."""

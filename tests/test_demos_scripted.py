@@ -235,6 +235,19 @@ def test_execution_noise_perturbs_the_command_and_labels_the_one_meant(compose_c
     np.testing.assert_array_equal(executed[[3, 4, 5, 9, 10, 11]], clean[[3, 4, 5, 9, 10, 11]])
 
 
+def test_a_touch_from_below_is_the_desk_not_the_object(compose_cfg):
+    """With 1 mm of execution noise a closing tip presses into the desk and reads a touch.
+
+    Counted as the object's, it starts the squeeze on nothing, episode after episode;
+    ``touch_steepest`` (45 deg) leaves touches from further below to the desk.
+    """
+    noisy = (*SMALL, "demonstrator.params.execution_noise.position=0.001",
+             "demonstrator.params.execution_noise.angle=0.01")
+    assert run_episode(compose_cfg(*noisy), "initial_pose", 1) == "timeout"
+    steep = compose_cfg(*noisy, "demonstrator.params.touch_steepest=0.785")
+    assert run_episode(steep, "initial_pose", 1) == "success"
+
+
 def test_anchoring_takes_another_agents_tips_as_the_experts_own_command(compose_cfg):
     """``anchor`` inverts ``GraspCommand.to_action``: yaw, centre line, distances, height, roll."""
     import numpy as np

@@ -101,6 +101,17 @@ def test_the_arms_expert_keys_leave_the_floating_rigs_keys_and_level_tips_the_ol
         pitched, {"expert": demonstrator(pitched)})
 
 
+def test_the_desk_aware_touch_leaves_the_demonstrations_keys_while_off(compose_cfg):
+    # touch_steepest=null (the default) is the expert of before it existed, on both rigs
+    for robot in ("floating", "panda"):
+        off = compose_cfg("trainer=cpu", f"robot={robot}")
+        assert "touch_steepest" not in demonstrator(off)["params"]
+        steep = compose_cfg("trainer=cpu", f"robot={robot}",
+                            "demonstrator.params.touch_steepest=0.785")
+        assert demonstrator(steep)["params"]["touch_steepest"] == 0.785
+        assert fingerprint(steep, "demo") != fingerprint(off, "demo")
+
+
 @pytest.mark.parametrize("key, value", [("ssim_feature", "log_dissimilarity"),
                                         ("lr_schedule", "cosine")])
 def test_a_key_added_later_leaves_the_bc_key_at_its_default(

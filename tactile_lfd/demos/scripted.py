@@ -307,12 +307,14 @@ class ScriptedDemonstrator:
             return contact.depth > DESK_TOUCH_DEPTH
         return self.stiffness * lag > ARM_DESK_FORCE
 
-    def _close(self, contacts: dict[str, Contact], positions: np.ndarray, *_: np.ndarray) -> None:
+    def _close(
+        self, contacts: dict[str, Contact], positions: np.ndarray, quats: np.ndarray
+    ) -> None:
         p = self.params
         speed = p.close_speed * self._vary.tempo
         closed = self._gap(positions) <= p.min_gap
-        for side in SIDES:
-            if contacts[side].touching(p.touch_depth):
+        for i, side in enumerate(SIDES):
+            if self._object_touch(contacts[side], quats[i]):
                 self._touched[side] = True
             if not (self._touched[side] or closed):
                 distance = getattr(self._cmd, side) - speed * self.dt
@@ -456,6 +458,14 @@ class ScriptedDemonstrator:
         if not self._anchored:
             self._offsets[side] += distance
         self._cmd = self._cmd.with_offset(side, getattr(self._cmd, side) - distance)
+
+    def _object_touch(self, contact: Contact, quat: np.ndarray) -> bool:
+        """Whether a closing tip has met the object: a touch not from below (the desk)."""
+        if not contact.touching(self.params.touch_depth):
+            return False
+        steepest = self.params.touch_steepest
+        below = float(-rotate(quat, contact.direction())[2])
+        return steepest is None or below < np.sin(steepest)
 
     @staticmethod
     def _slope(contact: Contact, quat: np.ndarray) -> float:
