@@ -18,6 +18,7 @@ benchmarks, docs); :func:`~tactile_lfd.structured.to_dataclass` turns a node int
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -138,7 +139,10 @@ def _bad(key: str, value: Any, rule: str) -> ValueError:
 
 
 def _check_numbers(cfg: DictConfig) -> None:
-    """The bounds of :data:`POSITIVE`, :data:`NON_NEGATIVE`, :data:`UPPER` and :data:`ODD`."""
+    """The bounds of :data:`POSITIVE`, :data:`NON_NEGATIVE`, :data:`UPPER` and :data:`ODD`.
+
+    Also the expert's ``touch_steepest``: an angle below the horizontal, within a quarter turn.
+    """
     for keys, fails, rule in ((POSITIVE, lambda v: v <= 0, "be above 0"),
                               (NON_NEGATIVE, lambda v: v < 0, "be 0 or above")):
         for key in keys:
@@ -148,6 +152,10 @@ def _check_numbers(cfg: DictConfig) -> None:
     for key, high in UPPER.items():
         if (value := OmegaConf.select(cfg, key)) > high:
             raise _bad(key, value, f"be at most {high:g}")
+    steepest = OmegaConf.select(cfg, "demonstrator.params.touch_steepest")
+    if steepest is not None and not 0 < steepest <= math.pi / 2:
+        raise _bad("demonstrator.params.touch_steepest", steepest,
+                   "lie in (0, pi/2] rad, or be null (at 0 or below no touch is the object's)")
     for key in ODD:
         value = OmegaConf.select(cfg, key)
         if value < 1 or value % 2 != 1:

@@ -37,6 +37,8 @@ BAD = [
     "eval.video.stride=0", "eval.initial_pose.position_range=-0.01",
     "data.lock_timeout=0", "eval.wall_time_limit=-1", "collect.wall_time_limit=0",
     "export.crf=-1", "export.crf=52",
+    "demonstrator.params.touch_steepest=0", "demonstrator.params.touch_steepest=-0.5",
+    "demonstrator.params.touch_steepest=2.0",
     # fractions, filters, sizes, names
     "policy.split.val_fraction=1.5", "policy.split.test_fraction=-0.1",
     "encoder.split.val_fraction=1.0", "preprocess.image_median_kernel=2",
@@ -94,7 +96,8 @@ def test_good_values_at_the_bounds_pass(default_cfg):
     for override in ("data.num_cae_trials=0", "policy.split.test_fraction=0",
                      "preprocess.image_size=256", "eval.workers=null",
                      "trainer.enable_progress_bar=false", "task.initial_pose.position_range=0",
-                     "trainer.precision=bf16-mixed"):
+                     "trainer.precision=bf16-mixed", "demonstrator.params.touch_steepest=1.5707",
+                     "demonstrator.params.touch_steepest=null"):
         cfg = _apply(default_cfg, override)
         if override.startswith("trainer.enable"):
             cfg.trainer.callbacks = []

@@ -102,11 +102,11 @@ class ScriptedParams:
         touch_depth: Estimated depth that counts as a contact while closing: above what a
             tip sliding over the desk reads (up to 0.34 mm with the rig's desk errors, whose
             presses range over about +-0.35 mm; ``docs/TASK.md``).
-        touch_steepest: Steepest angle below the horizontal (rad) of a closing tip's
-            contact that counts as the object's; a touch from further below is the desk
-            (``null``, the default: every touch counts, as before). At 0.785 (45 deg) the
-            expert with 1 mm of execution noise grasps 19, 16, 17 and 16 of 20 instead
-            of 8, 8, 11 and 1 (``docs/RESULTS.md``, "The precision budget").
+        touch_steepest: Steepest angle below the horizontal (rad, in ``(0, pi/2]``) of a
+            closing tip's contact that counts as the object's; a touch from further below
+            is the desk (``null``, the default: every touch counts, as before). At 0.785
+            (45 deg) the expert with 1 mm of execution noise grasps 19, 16, 17 and 16 of 20
+            instead of 8, 8, 11 and 1 (``docs/RESULTS.md``, "The precision budget").
         min_gap: Closest the two tips' centres come while searching (their skins touch
             below twice the tip radius).
         squeeze_depth: Depth pressed into the object before rolling.
