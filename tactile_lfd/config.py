@@ -109,6 +109,7 @@ POSITIVE = (
     "eval.pushes.duration", "eval.video.width", "eval.video.height", "eval.video.stride",
     "data.lock_timeout", "eval.wall_time_limit", "collect.wall_time_limit",
     "dagger.episodes", "dagger.max_epochs", "dagger.workers",
+    "demonstrator.params.touch_steepest",
 )
 """Keys whose value must be above 0 (``null``, where allowed, is not checked)."""
 NON_NEGATIVE = (
@@ -127,8 +128,10 @@ FRACTIONS = ("encoder.split", "policy.split")
 ODD = ("preprocess.image_median_kernel", "preprocess.command_median_kernel",
        "preprocess.ssim_window")
 """Filter sides: odd integers, 1 or above."""
-UPPER = {"task.physics_rate_hz": 20000.0, "task.n_sub_steps": 1000, "export.crf": 51}
-"""Largest sensible values (a physics rate of 1e7 Hz runs for days)."""
+UPPER = {"task.physics_rate_hz": 20000.0, "task.n_sub_steps": 1000, "export.crf": 51,
+         "demonstrator.params.touch_steepest": math.pi / 2}
+"""Largest sensible values (a physics rate of 1e7 Hz runs for days; an angle below the
+horizontal within a quarter turn; ``null``, where allowed, is not checked)."""
 PRECISIONS = ("64-true", "32-true", "16-true", "16-mixed", "bf16-true", "bf16-mixed",
               "transformer-engine", "transformer-engine-float16", "64", "32", "16", "bf16")
 """``trainer.precision`` values Lightning accepts."""
@@ -139,10 +142,7 @@ def _bad(key: str, value: Any, rule: str) -> ValueError:
 
 
 def _check_numbers(cfg: DictConfig) -> None:
-    """The bounds of :data:`POSITIVE`, :data:`NON_NEGATIVE`, :data:`UPPER` and :data:`ODD`.
-
-    Also the expert's ``touch_steepest``: an angle below the horizontal, within a quarter turn.
-    """
+    """The bounds of :data:`POSITIVE`, :data:`NON_NEGATIVE`, :data:`UPPER` and :data:`ODD`."""
     for keys, fails, rule in ((POSITIVE, lambda v: v <= 0, "be above 0"),
                               (NON_NEGATIVE, lambda v: v < 0, "be 0 or above")):
         for key in keys:
@@ -150,12 +150,8 @@ def _check_numbers(cfg: DictConfig) -> None:
             if value is not None and fails(value):
                 raise _bad(key, value, rule)
     for key, high in UPPER.items():
-        if (value := OmegaConf.select(cfg, key)) > high:
+        if (value := OmegaConf.select(cfg, key)) is not None and value > high:
             raise _bad(key, value, f"be at most {high:g}")
-    steepest = OmegaConf.select(cfg, "demonstrator.params.touch_steepest")
-    if steepest is not None and not 0 < steepest <= math.pi / 2:
-        raise _bad("demonstrator.params.touch_steepest", steepest,
-                   "lie in (0, pi/2] rad, or be null (at 0 or below no touch is the object's)")
     for key in ODD:
         value = OmegaConf.select(cfg, key)
         if value < 1 or value % 2 != 1:

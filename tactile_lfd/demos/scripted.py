@@ -464,8 +464,7 @@ class ScriptedDemonstrator:
         if not contact.touching(self.params.touch_depth):
             return False
         steepest = self.params.touch_steepest
-        below = float(-rotate(quat, contact.direction())[2])
-        return steepest is None or below < np.sin(steepest)
+        return steepest is None or _below(contact, quat) < np.sin(steepest)
 
     @staticmethod
     def _slope(contact: Contact, quat: np.ndarray) -> float:
@@ -474,7 +473,7 @@ class ScriptedDemonstrator:
         A tip rising by ``dz`` moves away from a contact that far below by ``dz`` times
         it along the closing axis (a slim object is pinched well below the tips' centres).
         """
-        below = float(np.clip(-rotate(quat, contact.direction())[2], 0.0, np.sqrt(0.5)))
+        below = float(np.clip(_below(contact, quat), 0.0, np.sqrt(0.5)))
         return below / np.sqrt(1.0 - below**2)
 
     def _measured_offsets(self, positions: np.ndarray) -> np.ndarray:
@@ -602,6 +601,16 @@ class ScriptedDemonstrator:
         action[2] += self._z_offsets["left"]  # each tip at its own felt desk height
         action[8] += self._z_offsets["right"]
         return action
+
+
+def _below(contact: Contact, quat: np.ndarray) -> float:
+    """The sine of how far below the horizontal a contact lies, seen from the dome's centre.
+
+    Args:
+        contact: The tip's contact (its direction in the sensor frame).
+        quat: ``(4,)`` the tip's measured orientation.
+    """
+    return float(-rotate(quat, contact.direction())[2])
 
 
 def _yaw_of(quat: np.ndarray) -> float:
