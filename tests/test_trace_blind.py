@@ -37,6 +37,17 @@ def test_the_timeline_has_a_line_at_each_phase_change_and_every_half_second():
     assert "contacts L-" in lines[2] and "depth 1.50 0.00" in lines[2]
 
 
+def test_only_keeps_the_named_episodes_and_names_an_index_beyond_the_plan():
+    cfg = compose(["eval.episodes=4", "eval.protocols=[initial_pose,regrasp]"])
+    specs = plan(cfg)
+    kept = trace_blind.selected(specs, "1,3")
+    assert [(s.protocol, s.index) for s in kept] == [
+        ("initial_pose", 1), ("initial_pose", 3), ("regrasp", 1), ("regrasp", 3)]
+    assert trace_blind.selected(specs, None) == specs
+    with pytest.raises(ValueError, match=r"--only 2,7: no episode \[7\] among the first 4"):
+        trace_blind.selected(specs, "2,7")
+
+
 @pytest.mark.e2e
 def test_an_expert_episode_traces_its_phases_in_order_with_the_privileged_summary():
     cfg = compose(["eval.agent=expert", "eval.episodes=1", "eval.protocols=[initial_pose]",

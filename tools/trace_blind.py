@@ -14,6 +14,9 @@ A learned policy: ``--policy <run>/bc/policy.pt -- eval.agent=policy`` with the 
 the run that trained it. Each step also records both tips' deepest taxel, so a summary says
 how hard the tips pressed when the object was first held and when it slipped.
 
+``--only 75,91`` traces only those episode indices (of the first ``--episodes``), whose
+seeds and plans are the evaluation's: a single loss of a 100-episode run traced in seconds.
+
 ``--timeline`` also prints each episode's course, one line at every change of the
 scripted expert's phase (for other agents, of which tips touch the object: ``touch_L-``)
 and every 0.5 s: the tips' heights and gap, the object's position and lift, the
@@ -73,6 +76,22 @@ def timeline(rows: list[dict]) -> list[str]:
                 touching_sides(r["touch"]),
                 *(d * 1e3 for d in r["depth"])))
     return lines
+
+
+def selected(specs: list, only: str | None) -> list:
+    """The episode specs whose ``index`` is in ``only`` (comma-separated), or all of them.
+
+    Raises:
+        ValueError: If ``only`` names an index that no spec has.
+    """
+    if only is None:
+        return specs
+    wanted = {int(i) for i in only.split(",")}
+    missing = wanted - {spec.index for spec in specs}
+    if missing:
+        raise ValueError(f"--only {only}: no episode {sorted(missing)} among the first "
+                         f"{max(spec.index for spec in specs) + 1}; raise --episodes")
+    return [spec for spec in specs if spec.index in wanted]
 
 
 def trace_episode(cfg, spec, agent, with_timeline: bool = False) -> dict:
@@ -156,12 +175,14 @@ def main() -> None:
                         help="a trained policy file (bc/policy.pt), for eval.agent=policy")
     parser.add_argument("--timeline", action="store_true",
                         help="print each episode's course (module docstring)")
+    parser.add_argument("--only", default=None,
+                        help="comma-separated episode indices to trace (of the first --episodes)")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args()
     cfg = compose([*args.overrides, f"eval.episodes={args.episodes}"])
     agent = AGENTS[agent_kind(cfg).value](cfg, args.policy)
     out = []
-    for spec in plan(cfg):
+    for spec in selected(plan(cfg), args.only):
         summary = trace_episode(cfg, spec, agent, args.timeline)
         for line in summary.get("timeline", []):
             print(line)
