@@ -8,8 +8,8 @@ import pytest
 from tactile_lfd import sim
 from tactile_lfd.demos import build_demonstrator, rollout
 from tactile_lfd.sim import knock_off, open_loop
-from tactile_lfd.sim.rotations import quat_to_rotvec
-from tactile_lfd.sim.scene import KNOCKER_RADIUS
+from tactile_lfd.sim.rotations import quat_to_rotvec, rotvec_to_quat
+from tactile_lfd.sim.scene import KNOCKER_HALF_LENGTH, KNOCKER_RADIUS
 
 SMALL = ("tactile.width=64", "tactile.height=64")
 
@@ -18,7 +18,8 @@ def test_the_rod_goes_down_to_just_above_the_resting_object_and_back():
     radius, lift, clearance = 0.008, 0.05, 0.002
     centre = np.array([0.01, -0.02, radius + lift])
     stroke = knock_off.plan_stroke(
-        2.0, centre, np.array([1.0, 0, 0, 0]), lift, radius, KNOCKER_RADIUS, 0.2, clearance
+        2.0, centre, np.array([1.0, 0, 0, 0]), lift, radius, KNOCKER_RADIUS,
+        KNOCKER_HALF_LENGTH, 0.2, clearance,
     )
     times = np.array([1.9, 2.0, (2.0 + stroke.end) / 2, stroke.end - 1e-9, stroke.end])
     path = stroke.positions(times)
@@ -32,6 +33,25 @@ def test_the_rod_goes_down_to_just_above_the_resting_object_and_back():
     # a capsule's axis (its local z) lies along the object's axis: y for an unturned object
     axis = quat_to_rotvec(stroke.quat)
     assert np.linalg.norm(axis) == pytest.approx(np.pi / 2)
+
+
+@pytest.mark.parametrize("tilt_deg", [2.0, 16.0])
+def test_a_rod_tilted_with_its_object_stops_before_its_end_strikes_the_resting_object(tilt_deg):
+    """Its lowest point at least half the clearance above the resting top; level depth below."""
+    radius, lift, clearance = 0.008, 0.05, 0.002
+    centre = np.array([0.0, 0.0, radius + lift])
+    tilt = np.radians(tilt_deg)
+    tilted = rotvec_to_quat(np.array([tilt, 0.0, 0.0]))  # the object's axis (y) tilts
+    stroke = knock_off.plan_stroke(2.0, centre, tilted, lift, radius, KNOCKER_RADIUS,
+                                   KNOCKER_HALF_LENGTH, 0.2, clearance)
+    bottom = stroke.positions(np.array([2.0 + stroke.depth / 0.2]))[0, 2]
+    lowest = bottom - KNOCKER_RADIUS - KNOCKER_HALF_LENGTH * np.sin(tilt)
+    level = lift + knock_off.APPROACH - clearance
+    if KNOCKER_HALF_LENGTH * np.sin(tilt) <= clearance / 2:  # 2 degrees: as a level rod
+        assert stroke.depth == pytest.approx(level)
+    else:
+        assert lowest == pytest.approx(2 * radius + clearance / 2)
+        assert stroke.depth < level
 
 
 @pytest.mark.e2e

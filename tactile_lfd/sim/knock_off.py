@@ -12,7 +12,12 @@ pair):
    parallel to the object's axis;
 2. it moves straight down at ``speed`` until its underside is ``clearance`` above the
    object's resting top: the object, pushed out of the pinch below the tips, lies on the
-   desk between them;
+   desk between them. A rod parallel to a held object that is tilted in the pinch drops
+   its lower end ``rod_half_length * sin(tilt)`` below its centre; it stops early enough
+   that its lowest point stays at least ``clearance / 2`` above the resting top (above a
+   tilt of 2.3 degrees, for the 5 cm rod), so it does not strike the object lying on the
+   desk (at 16 degrees, traced on the arms, the lower end reached 5 mm into the resting
+   vial and sent it rolling out of the workspace at 0.37 m/s; ``docs/TASK.md``);
 3. it goes back up at the same speed and is parked out of the scene (``PARK``).
 
 Success on a re-grasp trial needs a hold of ``hold_duration`` after the rod has gone.
@@ -74,6 +79,7 @@ def plan_stroke(
     lift: float,
     radius: float,
     rod_radius: float,
+    rod_half_length: float,
     speed: float,
     clearance: float,
 ) -> Stroke:
@@ -86,6 +92,7 @@ def plan_stroke(
         lift: Its centre's height above its resting height, m.
         radius: Its radius, m.
         rod_radius: The rod's radius, m.
+        rod_half_length: Half the length of the rod's cylinder (between its caps), m.
         speed: m/s.
         clearance: Gap (m) left between the rod and the resting object's top at the bottom.
 
@@ -93,6 +100,8 @@ def plan_stroke(
         The stroke.
     """
     top = np.asarray(object_position, dtype=float) + [0.0, 0.0, radius + rod_radius + APPROACH]
-    depth = max(lift + APPROACH - clearance, 0.0)
     quat = quat_multiply(np.asarray(object_quat, dtype=float), CYLINDER_AXIS)
+    _, x, y, _ = quat / np.linalg.norm(quat)
+    drop = rod_half_length * abs(1.0 - 2.0 * (x * x + y * y))  # its ends' below its centre
+    depth = max(lift + APPROACH - clearance - max(drop - clearance / 2, 0.0), 0.0)
     return Stroke(start=start, top=top, depth=depth, speed=speed, quat=quat)

@@ -40,7 +40,7 @@ from tactile_lfd.sim.objects import ObjectSpec
 from tactile_lfd.sim.perturbations import Push, PushSchedule, RandomPushes, as_pushes
 from tactile_lfd.sim.physics import POSE_DIM, Physics, SubstepTargets, poses_to_vector
 from tactile_lfd.sim.rotations import rotvec_to_quat
-from tactile_lfd.sim.scene import KNOCKER_RADIUS, SIDES, prefix
+from tactile_lfd.sim.scene import KNOCKER_HALF_LENGTH, KNOCKER_RADIUS, SIDES, prefix
 from tactile_lfd.sim.schema import InitialPoseConfig, TaskConfig
 from tactile_lfd.sim.uncertainty import Rig, RigSample
 from tactile_lfd.tactile.binding import TaxelReader
@@ -249,6 +249,7 @@ class PinchGrasp(base.Task):
                 physics.object_lift(),
                 physics.object_radius(),
                 KNOCKER_RADIUS,
+                KNOCKER_HALF_LENGTH,
                 knock_off.speed,
                 knock_off.clearance,
             )

@@ -54,6 +54,8 @@ MUJOCO_DEFAULT_SOLIMP = "0.9 0.95 0.001 0.5 2"
 MUJOCO_DEFAULT_FRICTION = "1 0.005 0.0001"
 KNOCKER_RADIUS = 0.004
 """The knock-off rod's radius (m, :mod:`tactile_lfd.sim.knock_off`); it is 5 cm long."""
+KNOCKER_HALF_LENGTH = 0.025
+"""Half the length of the rod's cylinder (m), between its capsule's caps."""
 KNOCKER_FRICTION = 0.3
 
 
@@ -217,7 +219,7 @@ def scene_xml(spec: SceneSpec) -> str:
         "tactile_sensors": "\n".join(mjcf.tactip_sensor(prefix(s)) for s in SIDES),
         "knocker_park": _floats(PARK),
         "knocker_radius": f"{KNOCKER_RADIUS:.8g}",
-        "knocker_half_length": "0.025",
+        "knocker_half_length": f"{KNOCKER_HALF_LENGTH:.8g}",
     }
     pairs = _desk_pairs(_object_geom(spec.obj, object_solref, object_solimp), spec.table_friction)
     pairs.append(_knocker_pair())
