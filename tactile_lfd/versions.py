@@ -29,6 +29,16 @@ expert finding the desk by touch and counting a contact from 0.45 mm, not 0.3, i
 arm-aware technique on ``robot=panda``, and the elastomer summing only the touching pins'
 rows), it is part of the keys of collected
 datasets and cached evaluations, so that none recorded before is reused."""
+KNOCK_OFF_REVISION = 2
+"""The revision of the re-grasp trials' knock-off rod (:mod:`tactile_lfd.sim.knock_off`; 2: a
+rod tilted with its held object stops before its lower end reaches the object resting on
+the desk). Part of the keys of what a knock-off can change: every closed-loop roll-out's
+(evaluations, DAgger, saliency; the ``regrasp`` protocol turns the knock-off on) and a
+dataset's collected with it on (``task.knock_off.enabled``). Datasets without it, the
+default tasks', keep their keys: their episodes are bit for bit as before."""
+KNOCK_OFF_TASKS = ("pinch_grasp_regrasp",)
+"""The tasks that knock the object off whatever ``task.knock_off.enabled`` says
+(:func:`tactile_lfd.sim.registry.pinch_grasp_regrasp`)."""
 UNSET_ROBOT_KEYS = ("arm",)
 """``robot`` keys added with a ``None`` default after caches existed (``arm``: ``robot=panda``);
 cache keys leave them out while unset, so a ``robot=floating`` config keeps its keys."""

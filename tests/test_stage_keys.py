@@ -101,6 +101,23 @@ def test_the_arms_expert_keys_leave_the_floating_rigs_keys_and_level_tips_the_ol
         pitched, {"expert": demonstrator(pitched)})
 
 
+def test_the_knock_off_revision_enters_rollouts_and_datasets_recorded_with_it(
+    compose_cfg, monkeypatch
+):
+    from tactile_lfd.data import layout
+    from tactile_lfd.study import stage_keys
+
+    default = compose_cfg("trainer=cpu")
+    regrasp = compose_cfg("trainer=cpu", "task=pinch_grasp_regrasp")
+    before = {"demo": fingerprint(default, "demo"), "regrasp": fingerprint(regrasp, "demo"),
+              "eval": config_key(eval_payload(default, {"expert": demonstrator(default)}))}
+    for module in (layout, stage_keys):
+        monkeypatch.setattr(module, "KNOCK_OFF_REVISION", 99)
+    assert fingerprint(default, "demo") == before["demo"]  # no knock-off: the same episodes
+    assert fingerprint(regrasp, "demo") != before["regrasp"]
+    assert config_key(eval_payload(default, {"expert": demonstrator(default)})) != before["eval"]
+
+
 def test_the_desk_aware_touch_leaves_the_demonstrations_keys_while_off(compose_cfg):
     # touch_steepest=null (the default) is the expert of before it existed, on both rigs
     for robot in ("floating", "panda"):

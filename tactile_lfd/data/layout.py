@@ -29,6 +29,8 @@ from tactile_lfd.structured import without_defaults, without_unset
 from tactile_lfd.versions import (
     ADDED_DEMONSTRATOR_KEYS,
     ARM_ONLY_DEMONSTRATOR_KEYS,
+    KNOCK_OFF_REVISION,
+    KNOCK_OFF_TASKS,
     SIMULATION_REVISION,
     UNSET_ROBOT_KEYS,
 )
@@ -53,8 +55,9 @@ def fingerprint(cfg: DictConfig, kind: str) -> str:
     Both kinds depend on ``data.seed``, ``data.compression``, ``data.frames``, ``task``,
     ``tactile`` and ``robot``; demonstrations also on ``demonstrator``, CAE trials on
     ``collect.explorer`` (:data:`COLLECT_KEYS`), and all on the simulation's revision
-    (:data:`~tactile_lfd.versions.SIMULATION_REVISION`). Counts, workers and progress bars do
-    not count.
+    (:data:`~tactile_lfd.versions.SIMULATION_REVISION`), and, with the knock-off on, its
+    revision (:data:`~tactile_lfd.versions.KNOCK_OFF_REVISION`). Counts, workers and
+    progress bars do not count.
     """
     resolved = OmegaConf.to_container(cfg, resolve=True)
     payload = {key: resolved.get(key) for key in SETTINGS_KEYS}
@@ -65,6 +68,9 @@ def fingerprint(cfg: DictConfig, kind: str) -> str:
         payload["demonstrator"] = demonstrator_key(resolved["demonstrator"],
                                                    on_arm=payload["robot"].get("arm") is not None)
     payload["simulation_revision"] = SIMULATION_REVISION
+    task = payload["task"]
+    if task["knock_off"]["enabled"] or task["name"] in KNOCK_OFF_TASKS:
+        payload["knock_off_revision"] = KNOCK_OFF_REVISION
     return config_key(payload)
 
 

@@ -16,6 +16,7 @@ from tactile_lfd.data.layout import demonstrator_key
 from tactile_lfd.structured import without_defaults, without_unset
 from tactile_lfd.versions import (
     ADDED_POLICY_KEYS,
+    KNOCK_OFF_REVISION,
     ORACLE_REVISION,
     SIMULATION_REVISION,
     UNSET_ROBOT_KEYS,
@@ -142,12 +143,14 @@ def demonstrator(cfg: DictConfig) -> dict[str, Any]:
 def simulation(cfg: DictConfig) -> dict[str, Any]:
     """What a closed-loop rollout depends on besides its agent.
 
-    The task, sensor, robot and preprocessing sections, and the simulation's revision
-    (:data:`~tactile_lfd.versions.SIMULATION_REVISION`).
+    The task, sensor, robot and preprocessing sections, and the simulation's and the
+    knock-off's revisions (:data:`~tactile_lfd.versions.SIMULATION_REVISION`,
+    :data:`~tactile_lfd.versions.KNOCK_OFF_REVISION`).
     """
     payload = {name: section(cfg, name) for name in ("task", "tactile", "robot", "preprocess")}
     payload["robot"] = without_unset(payload["robot"], UNSET_ROBOT_KEYS)
-    return {**payload, "simulation_revision": SIMULATION_REVISION}
+    return {**payload, "simulation_revision": SIMULATION_REVISION,
+            "knock_off_revision": KNOCK_OFF_REVISION}
 
 
 def replay_payload(cfg: DictConfig, collect_key: str, demos: dict[str, str]) -> dict[str, Any]:
