@@ -47,12 +47,15 @@ ADDED_POLICY_KEYS = {"ssim_feature": "ssim", "lr_schedule": "constant", "replan_
 every earlier one had: at it, a key stays out of the BC network's cache key (cached
 networks keep theirs), and a policy file saved before the key existed reads it as that."""
 ADDED_DEMONSTRATOR_KEYS = {
-    "params": {"arm_pitch": 0.0, "arm_pitch_clearance": 0.0, "touch_steepest": None}
+    "params": {"arm_pitch": 0.0, "arm_pitch_clearance": 0.0, "touch_steepest": None,
+               "arm_slim_roll_time": None, "arm_slim_radius": 0.007,
+               "arm_big_lift_time": None, "arm_big_radius": 0.0085}
 }
 """``demonstrator`` keys added after demonstrations were collected, with the value every
 earlier collection had: at it, a key stays out of the datasets' and evaluations' keys (a
 ``robot=panda`` run with level tips reuses what was recorded before pitched tips existed)."""
-ARM_ONLY_DEMONSTRATOR_KEYS = ("arm_pitch", "arm_pitch_clearance")
+ARM_ONLY_DEMONSTRATOR_KEYS = ("arm_pitch", "arm_pitch_clearance", "arm_slim_roll_time",
+                              "arm_slim_radius", "arm_big_lift_time", "arm_big_radius")
 """``demonstrator.params`` keys read on an arm only: out of every key while ``robot.arm`` is
 unset (the floating rig's keys do not change with them)."""
 ORACLE_REVISION = 3

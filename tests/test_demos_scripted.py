@@ -83,6 +83,36 @@ def test_pitched_tips_roll_the_slim_marker_up_on_the_arms(compose_cfg):
     assert run_episode(pitched, "unseen/marker", 1) == "success"
 
 
+def phase_seconds(cfg, seed: int = 1) -> tuple[dict[str, float], float]:
+    """Seconds the expert spent in each phase of a vial episode of ``cfg``, and its tempo."""
+    env = sim.load("pinch_grasp", seed=seed, tactile=cfg.tactile, robot=cfg.robot)
+    expert = build_demonstrator(cfg.demonstrator, cfg)
+    spent: dict[str, float] = {}
+
+    def on_step(*_) -> None:
+        spent[expert.phase.value] = spent.get(expert.phase.value, 0.0) + expert.dt
+
+    rollout(env, expert, seed=seed, on_step=on_step)
+    return spent, expert._vary.tempo
+
+
+@pytest.mark.parametrize("robot", ["panda", "floating"])
+def test_on_the_arms_the_felt_radius_picks_the_rolls_and_the_lifts_durations(
+    compose_cfg, robot
+):
+    """A slim object's roll is faster, a big one's lift slower; the floating rig's never."""
+    base = (*SMALL, f"robot={robot}", "eval.time_limit=6")
+    plain, tempo = phase_seconds(compose_cfg(*base, "demonstrator.params.arm_slim_roll_time=null",
+                                             "demonstrator.params.arm_big_lift_time=null"))
+    # one threshold at a time that every felt radius passes (the hands' tremor draws once a
+    # step, so a shorter roll would change the lift's hesitation)
+    for phase, threshold, shorter in (("roll", "arm_slim_radius=1.0", 1.0 - 0.6),
+                                      ("lift", "arm_big_radius=0.0", 1.0 - 1.5)):
+        forced, _ = phase_seconds(compose_cfg(*base, f"demonstrator.params.{threshold}"))
+        expected = shorter / tempo if robot == "panda" else 0.0
+        assert plain[phase] - forced[phase] == pytest.approx(expected, abs=0.035), phase
+
+
 def test_turns_to_the_contact_patch_of_a_misjudged_yaw(compose_cfg):
     """With the eye 15 degrees off, the tips turn to the object's yaw while squeezing."""
     cfg = compose_cfg(*SMALL, "task.time_limit=3.5", "demonstrator.params.sight=true")

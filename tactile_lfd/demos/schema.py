@@ -126,8 +126,21 @@ class ScriptedParams:
             desk it stands on the desk (m).
         roll_close: Extra closing of each tip while rolling.
         roll_time: Duration of the roll.
+        arm_slim_roll_time: On an arm: the roll's duration when the felt radius
+            (``radius_estimate``, at the squeeze's end) is below ``arm_slim_radius``
+            (``null``: ``roll_time`` always). A slow roll's rise slides the tips up off a
+            slim object before it rolls up between them (the 11.7 mm marker,
+            ``docs/ROBOT.md``); bigger objects need the slow one.
+        arm_slim_radius: Felt radius (m) below which ``arm_slim_roll_time`` applies (the
+            vial, 7.8 mm, reads 6.8-8.2 mm; the marker, 5.85 mm, 5.9-7.0).
         lift: Rise of the tips.
         lift_time: Duration of the lift.
+        arm_big_lift_time: On an arm: the lift's duration when the felt radius is above
+            ``arm_big_radius`` (``null``: ``lift_time`` always). The arm lags a fast lift by
+            up to 15 mm and catches up at its top, where a big object slides out of the
+            pinch along its axis.
+        arm_big_radius: Felt radius (m) above which ``arm_big_lift_time`` applies (the five
+            big catalogue objects read 8.8 mm and above, the vial at most 8.2).
         hold_squeeze: Planned skin indentation of the pinch at the object's equator.
         hold_depth: Depth each tip keeps while holding.
         depth_band: ``[low, high]`` depths a tip keeps while rolling and lifting.
@@ -164,8 +177,12 @@ class ScriptedParams:
     arm_pitch_clearance: float = 0.0015
     roll_close: float = 0.0005
     roll_time: float = 1.0
+    arm_slim_roll_time: float | None = 0.6
+    arm_slim_radius: float = 0.007
     lift: float = 0.06
     lift_time: float = 1.0
+    arm_big_lift_time: float | None = 1.5
+    arm_big_radius: float = 0.0085
     hold_squeeze: float = 0.0025
     hold_depth: float = 0.003
     depth_band: list[float] = field(default_factory=lambda: [0.0015, 0.005])

@@ -128,7 +128,9 @@ class ScriptedDemonstrator:
             deflection (:data:`ARM_DESK_FORCE`), closes to the measured gap
             (:meth:`_gap`), turns the tips ``arm_pitch`` fronts-down until the roll and
             finds the desk with their skins then, rolls with the housings kept on the desk
-            (:meth:`_rise`, :meth:`_slope`), lifts through the arm's deflection and,
+            (:meth:`_rise`, :meth:`_slope`), rolls a slim object faster and lifts a big one
+            slower (``arm_slim_roll_time``, ``arm_big_lift_time``, by the felt radius),
+            lifts through the arm's deflection and,
             re-lowering after a drop, stops ``HOVER`` above the desk first
             (``docs/ROBOT.md``).
 
@@ -345,7 +347,10 @@ class ScriptedDemonstrator:
             )
             self._risen = 0.0
             self._plan(start, end)
-            self._enter(Phase.ROLL, self._vary.duration(p.roll_time))
+            slim = self.stiffness is not None and p.arm_slim_roll_time is not None and (
+                self.radius_estimate < p.arm_slim_radius)
+            roll_time = p.arm_slim_roll_time if slim else p.roll_time
+            self._enter(Phase.ROLL, self._vary.duration(roll_time))
 
     def _roll(self, contacts: dict[str, Contact], positions: np.ndarray, quats: np.ndarray) -> None:
         if self.stiffness is not None:  # on an arm: the rise follows the tips' measured turn
@@ -371,7 +376,10 @@ class ScriptedDemonstrator:
                 end = replace(start, left=hold - pushed[0], right=hold - pushed[1],
                               z=start.z + lift)
             self._plan(start, end)
-            self._enter(Phase.LIFT, self._vary.duration(p.lift_time))
+            big = self.stiffness is not None and p.arm_big_lift_time is not None and (
+                (self.radius_estimate or 0.0) > p.arm_big_radius)
+            self._enter(Phase.LIFT, self._vary.duration(p.arm_big_lift_time if big
+                                                        else p.lift_time))
 
     def _lift(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
         self._follow_plan(contacts, self.params.hold_depth)
