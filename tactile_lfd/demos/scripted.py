@@ -347,9 +347,8 @@ class ScriptedDemonstrator:
             )
             self._risen = 0.0
             self._plan(start, end)
-            slim = self.stiffness is not None and p.arm_slim_roll_time is not None and (
-                self.radius_estimate < p.arm_slim_radius)
-            roll_time = p.arm_slim_roll_time if slim else p.roll_time
+            roll_time = self._arm_duration(p.roll_time, p.arm_slim_roll_time,
+                                           self.radius_estimate < p.arm_slim_radius)
             self._enter(Phase.ROLL, self._vary.duration(roll_time))
 
     def _roll(self, contacts: dict[str, Contact], positions: np.ndarray, quats: np.ndarray) -> None:
@@ -376,10 +375,9 @@ class ScriptedDemonstrator:
                 end = replace(start, left=hold - pushed[0], right=hold - pushed[1],
                               z=start.z + lift)
             self._plan(start, end)
-            big = self.stiffness is not None and p.arm_big_lift_time is not None and (
-                (self.radius_estimate or 0.0) > p.arm_big_radius)
-            self._enter(Phase.LIFT, self._vary.duration(p.arm_big_lift_time if big
-                                                        else p.lift_time))
+            lift_time = self._arm_duration(p.lift_time, p.arm_big_lift_time,
+                                           (self.radius_estimate or 0.0) > p.arm_big_radius)
+            self._enter(Phase.LIFT, self._vary.duration(lift_time))
 
     def _lift(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
         self._follow_plan(contacts, self.params.hold_depth)
@@ -460,6 +458,17 @@ class ScriptedDemonstrator:
         """
         turn = max(turn, 0.0)
         return self.housing_length * np.sin(turn) - self.tip_radius * (1.0 - np.cos(turn))
+
+    def _arm_duration(self, nominal: float, on_arm: float | None, felt: bool) -> float:
+        """A phase's nominal duration, or ``on_arm`` on an arm when the felt radius passes.
+
+        Args:
+            nominal: The duration on the floating rig, and on an arm otherwise (s).
+            on_arm: The arm's duration for that felt radius (``None``: always ``nominal``).
+            felt: Whether the felt radius passes the phase's threshold
+                (``arm_slim_radius``, ``arm_big_radius``).
+        """
+        return on_arm if self.stiffness is not None and on_arm is not None and felt else nominal
 
     def _close_by(self, side: str, distance: float) -> None:
         """Close a tip by ``distance`` (m) on top of its plan."""

@@ -102,6 +102,6 @@ def plan_stroke(
     top = np.asarray(object_position, dtype=float) + [0.0, 0.0, radius + rod_radius + APPROACH]
     quat = quat_multiply(np.asarray(object_quat, dtype=float), CYLINDER_AXIS)
     _, x, y, _ = quat / np.linalg.norm(quat)
-    drop = rod_half_length * abs(1.0 - 2.0 * (x * x + y * y))  # its ends' below its centre
+    drop = rod_half_length * abs(1.0 - 2.0 * (x * x + y * y))  # its ends lie this far lower
     depth = max(lift + APPROACH - clearance - max(drop - clearance / 2, 0.0), 0.0)
     return Stroke(start=start, top=top, depth=depth, speed=speed, quat=quat)
