@@ -6,6 +6,7 @@ from collections.abc import Iterator, Mapping
 
 import numpy as np
 import pytest
+from hydra.errors import InstantiationException
 
 from tactile_lfd import sim
 from tactile_lfd.demos import PRIVILEGED, build_demonstrator, rollout
@@ -50,6 +51,18 @@ def test_linear_moves_leave_rest_at_once_and_min_jerk_ones_do_not():
     assert PROFILES["min_jerk"](0.05) < 0.002  # ~10 s^3: a pose-only policy sees no motion
     for profile in PROFILES.values():
         assert (profile(0.0), profile(1.0), profile(2.0)) == (0.0, 1.0, 1.0)
+
+
+def test_an_eased_lift_keeps_the_linear_speed_and_comes_to_rest():
+    from tactile_lfd.demos.scripted import _ease_out
+
+    tail = 0.4
+    speed = 1.0 / (1.0 - tail / 2)  # the linear lift lengthened by this keeps its top speed
+    assert _ease_out(0.3, tail) == pytest.approx(speed * 0.3)
+    assert _ease_out(1.0 - tail, tail) == pytest.approx(speed * (1.0 - tail))  # continuous
+    assert _ease_out(1.0, tail) == _ease_out(1.5, tail) == pytest.approx(1.0)
+    assert (1.0 - _ease_out(1.0 - 1e-4, tail)) / 1e-4 == pytest.approx(0.0, abs=1e-3)  # at rest
+    assert _ease_out(0.7, 0.0) == pytest.approx(0.7)  # no tail: the linear profile
 
 
 def test_the_min_jerk_expert_still_grasps(compose_cfg):
@@ -100,17 +113,54 @@ def phase_seconds(cfg, seed: int = 1) -> tuple[dict[str, float], float]:
 def test_on_the_arms_the_felt_radius_picks_the_rolls_and_the_lifts_durations(
     compose_cfg, robot
 ):
-    """A slim object's roll is faster, a big one's lift slower; the floating rig's never."""
+    """A slim object's roll is faster, a big one's lift slower, an eased lift longer.
+
+    The floating rig's never change.
+    """
     base = (*SMALL, f"robot={robot}", "eval.time_limit=6")
-    plain, tempo = phase_seconds(compose_cfg(*base, "demonstrator.params.arm_slim_roll_time=null",
-                                             "demonstrator.params.arm_big_lift_time=null"))
-    # one threshold at a time that every felt radius passes (the hands' tremor draws once a
-    # step, so a shorter roll would change the lift's hesitation)
-    for phase, threshold, shorter in (("roll", "arm_slim_radius=1.0", 1.0 - 0.6),
-                                      ("lift", "arm_big_radius=0.0", 1.0 - 1.5)):
-        forced, _ = phase_seconds(compose_cfg(*base, f"demonstrator.params.{threshold}"))
+    keys = {"roll": "arm_slim_roll_time=null", "lift": "arm_big_lift_time=null"}
+    plain, tempo = phase_seconds(compose_cfg(*base, *(f"demonstrator.params.{k}"
+                                                      for k in keys.values())))
+    eased = 1.0 / (1.0 - 0.4 / 2)  # the default lift's slow-down lengthens it
+    # one key at a time, each threshold passed by every felt radius (the hands' tremor
+    # draws once a step, so a shorter roll would change the lift's hesitation)
+    for phase, key, shorter in (("roll", "arm_slim_radius=1.0", 1.0 - 0.6),
+                                ("lift", "arm_big_radius=0.0", (1.0 - 1.5) * eased),
+                                ("lift", "arm_lift_ease=0", eased - 1.0)):
+        others = [f"demonstrator.params.{v}" for k, v in keys.items() if k != phase or
+                  key == "arm_lift_ease=0"]
+        forced, _ = phase_seconds(compose_cfg(*base, *others, f"demonstrator.params.{key}"))
         expected = shorter / tempo if robot == "panda" else 0.0
-        assert plain[phase] - forced[phase] == pytest.approx(expected, abs=0.035), phase
+        assert plain[phase] - forced[phase] == pytest.approx(expected, abs=0.035), key
+
+
+def test_an_eased_lift_on_the_arms_does_not_overshoot_its_top(compose_cfg):
+    """Stopped at once, the lagging arm overshoots the lift's top; slowed to rest, far less."""
+    base = (*SMALL, "robot=panda", "eval.time_limit=7")
+    overshoot = {}
+    for ease in (0.0, 0.4):
+        cfg = compose_cfg(*base, f"demonstrator.params.arm_lift_ease={ease}")
+        env = sim.load("pinch_grasp", seed=1, tactile=cfg.tactile, robot=cfg.robot)
+        expert = build_demonstrator(cfg.demonstrator, cfg)
+        above: list[float] = []
+
+        def on_step(time_step, action, expert=expert, above=above) -> None:
+            if expert.phase.value == "hold" and action is not None:
+                tips_z = time_step.observation["proprio"][[2, 8]]  # measured, each tip
+                above.append(float(np.max(tips_z - action[[2, 8]])))
+
+        rollout(env, expert, seed=1, on_step=on_step)
+        assert env.task.outcome.value == "success", ease
+        overshoot[ease] = max(above[: round(0.5 / expert.dt)])
+    assert overshoot[0.0] > 1e-3  # about 1.5 mm: the tips' gap opens on the way
+    assert overshoot[0.4] < overshoot[0.0] / 2
+
+
+def test_a_lift_eased_over_its_whole_length_or_more_fails_at_build(compose_cfg):
+    cfg = compose_cfg(*SMALL, "robot=panda", "demonstrator.params.arm_lift_ease=1.0")
+    with pytest.raises(InstantiationException,  # hydra's, around the expert's ValueError
+                       match=r"arm_lift_ease=1.0 is out of range; valid: \[0, 1\)"):
+        build_demonstrator(cfg.demonstrator, cfg)
 
 
 def test_turns_to_the_contact_patch_of_a_misjudged_yaw(compose_cfg):

@@ -132,7 +132,7 @@ class ScriptedParams:
             slim object before it rolls up between them (the 11.7 mm marker,
             ``docs/ROBOT.md``); bigger objects need the slow one.
         arm_slim_radius: Felt radius (m) below which ``arm_slim_roll_time`` applies (the
-            vial, 7.8 mm, reads 6.8-8.2 mm; the marker, 5.85 mm, 5.9-7.0).
+            vial, 7.8 mm, reads 6.8-8.2 mm; the marker, 5.85 mm, 5.9-7.5).
         lift: Rise of the tips.
         lift_time: Duration of the lift.
         arm_big_lift_time: On an arm: the lift's duration when the felt radius is above
@@ -141,6 +141,11 @@ class ScriptedParams:
             pinch along its axis.
         arm_big_radius: Felt radius (m) above which ``arm_big_lift_time`` applies (the five
             big catalogue objects read 8.8 mm and above, the vial at most 8.2).
+        arm_lift_ease: On an arm, with the ``linear`` profile: the fraction of the lift,
+            in ``[0, 1)``, over which its speed falls linearly to rest (the lift lengthened
+            to keep its top speed; 0: a lift that stops at once, as before 2026-12-25).
+            Stopped at once, the lagging arm overshoots the lift's top, the tips' gap
+            opens and a heavy object slides out (the AA cell, ``docs/ROBOT.md``).
         hold_squeeze: Planned skin indentation of the pinch at the object's equator.
         hold_depth: Depth each tip keeps while holding.
         depth_band: ``[low, high]`` depths a tip keeps while rolling and lifting.
@@ -178,11 +183,12 @@ class ScriptedParams:
     roll_close: float = 0.0005
     roll_time: float = 1.0
     arm_slim_roll_time: float | None = 0.6
-    arm_slim_radius: float = 0.007
+    arm_slim_radius: float = 0.0073
     lift: float = 0.06
     lift_time: float = 1.0
     arm_big_lift_time: float | None = 1.5
     arm_big_radius: float = 0.0085
+    arm_lift_ease: float = 0.4
     hold_squeeze: float = 0.0025
     hold_depth: float = 0.003
     depth_band: list[float] = field(default_factory=lambda: [0.0015, 0.005])

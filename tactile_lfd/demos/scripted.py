@@ -43,7 +43,7 @@ import numpy as np
 from tactile_lfd.demos.base import Observation
 from tactile_lfd.demos.contact import Contact, ContactEstimator
 from tactile_lfd.demos.pose import SIDES, GraspCommand, rotate, side_poses
-from tactile_lfd.demos.schema import ScriptedParams
+from tactile_lfd.demos.schema import MoveProfile, ScriptedParams
 from tactile_lfd.demos.variability import ExecutionNoise, Variability
 from tactile_lfd.sim.rotations import quat_multiply, quat_to_rotvec, rotvec_to_quat
 from tactile_lfd.sim.schema import ArmConfig
@@ -94,6 +94,21 @@ def _linear(progress: float) -> float:
     return float(np.clip(progress, 0.0, 1.0))
 
 
+def _ease_out(progress: float, tail: float) -> float:
+    """Constant speed, then a linear slow-down to rest over the last ``tail`` of [0, 1].
+
+    Until ``1 - tail`` the speed is ``1 / (1 - tail / 2)`` times the linear profile's, so
+    a move lengthened by that factor keeps the linear move's top speed.
+    """
+    s = float(np.clip(progress, 0.0, 1.0))
+    if tail <= 0.0:
+        return s
+    speed = 1.0 / (1.0 - tail / 2.0)
+    if s <= 1.0 - tail:
+        return speed * s
+    return 1.0 - speed * (1.0 - s) ** 2 / (2.0 * tail)
+
+
 PROFILES = {"linear": _linear, "min_jerk": _min_jerk}
 """Progress of a planned move against elapsed fraction (``params.profile``)."""
 
@@ -130,7 +145,8 @@ class ScriptedDemonstrator:
             finds the desk with their skins then, rolls with the housings kept on the desk
             (:meth:`_rise`, :meth:`_slope`), rolls a slim object faster and lifts a big one
             slower (``arm_slim_roll_time``, ``arm_big_lift_time``, by the felt radius),
-            lifts through the arm's deflection and,
+            lifts through the arm's deflection, slowing down to rest at the lift's top
+            (``arm_lift_ease``), and,
             re-lowering after a drop, stops ``HOVER`` above the desk first
             (``docs/ROBOT.md``).
 
@@ -151,6 +167,9 @@ class ScriptedDemonstrator:
         arm: ArmConfig | None = None,
     ):
         self.params = to_dataclass(params, ScriptedParams)
+        if not 0.0 <= self.params.arm_lift_ease < 1.0:
+            raise ValueError(f"demonstrator.params.arm_lift_ease={self.params.arm_lift_ease} "
+                             "is out of range; valid: [0, 1) (a fraction of the lift)")
         self.stiffness = None if arm is None else float(arm.translational_stiffness)
         self.pitch = 0.0 if arm is None else self.params.arm_pitch
         self.housing_length = float(tactile.housing_length)
@@ -377,6 +396,8 @@ class ScriptedDemonstrator:
             self._plan(start, end)
             lift_time = self._arm_duration(p.lift_time, p.arm_big_lift_time,
                                            (self.radius_estimate or 0.0) > p.arm_big_radius)
+            if self._eases_lift():  # as long again as the slow-down, at the same top speed
+                lift_time /= 1.0 - p.arm_lift_ease / 2.0
             self._enter(Phase.LIFT, self._vary.duration(lift_time))
 
     def _lift(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
@@ -470,6 +491,16 @@ class ScriptedDemonstrator:
         """
         return on_arm if self.stiffness is not None and on_arm is not None and felt else nominal
 
+    def _eases_lift(self) -> bool:
+        """Whether the lift slows down to rest (:func:`_ease_out`): a linear lift on an arm.
+
+        The arm lags a linear lift by a few millimetres and, stopped at once, overshoots its
+        top by about 1.5 mm; the tips' gap opens by up to 2 mm on the way and a heavy object
+        (the AA cell) slides out of the loosened pinch (``docs/ROBOT.md``).
+        """
+        return (self.stiffness is not None and self.params.arm_lift_ease > 0.0
+                and self.params.profile == MoveProfile.linear)
+
     def _close_by(self, side: str, distance: float) -> None:
         """Close a tip by ``distance`` (m) on top of its plan."""
         if not self._anchored:
@@ -529,8 +560,11 @@ class ScriptedDemonstrator:
         if self._anchored:
             planned = self._toward_plan_end(hold=contacts is not None)
         else:
-            progress = PROFILES[self.params.profile]
-            s = progress(self._time / self._duration) if np.isfinite(self._duration) else 1.0
+            elapsed = self._time / self._duration if np.isfinite(self._duration) else 1.0
+            if self.phase is Phase.LIFT and self._eases_lift():
+                s = _ease_out(elapsed, self.params.arm_lift_ease)
+            else:
+                s = PROFILES[self.params.profile](elapsed)
             planned = _blend(self._from, self._to, s)
         if contacts is not None:
             for side in SIDES:
