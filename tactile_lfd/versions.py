@@ -49,14 +49,15 @@ networks keep theirs), and a policy file saved before the key existed reads it a
 ADDED_DEMONSTRATOR_KEYS = {
     "params": {"arm_pitch": 0.0, "arm_pitch_clearance": 0.0, "touch_steepest": None,
                "arm_slim_roll_time": None, "arm_slim_radius": 0.007,
-               "arm_big_lift_time": None, "arm_big_radius": 0.0085, "arm_lift_ease": 0.0}
+               "arm_big_lift_time": None, "arm_big_radius": 0.0085, "arm_lift_ease": 0.0,
+               "arm_big_roll_ease": 0.0}
 }
 """``demonstrator`` keys added after demonstrations were collected, with the value every
 earlier collection had: at it, a key stays out of the datasets' and evaluations' keys (a
 ``robot=panda`` run with level tips reuses what was recorded before pitched tips existed)."""
 ARM_ONLY_DEMONSTRATOR_KEYS = ("arm_pitch", "arm_pitch_clearance", "arm_slim_roll_time",
                               "arm_slim_radius", "arm_big_lift_time", "arm_big_radius",
-                              "arm_lift_ease")
+                              "arm_lift_ease", "arm_big_roll_ease")
 """``demonstrator.params`` keys read on an arm only: out of every key while ``robot.arm`` is
 unset (the floating rig's keys do not change with them)."""
 ORACLE_REVISION = 3

@@ -113,25 +113,26 @@ def phase_seconds(cfg, seed: int = 1) -> tuple[dict[str, float], float]:
 def test_on_the_arms_the_felt_radius_picks_the_rolls_and_the_lifts_durations(
     compose_cfg, robot
 ):
-    """A slim object's roll is faster, a big one's lift slower, an eased lift longer.
+    """A slim object's roll is faster, a big one's roll and lift slower, an eased lift longer.
 
     The floating rig's never change.
     """
     base = (*SMALL, f"robot={robot}", "eval.time_limit=6")
-    keys = {"roll": "arm_slim_roll_time=null", "lift": "arm_big_lift_time=null"}
+    slow_roll, fast_lift = "arm_slim_roll_time=null", "arm_big_lift_time=null"
     plain, tempo = phase_seconds(compose_cfg(*base, *(f"demonstrator.params.{k}"
-                                                      for k in keys.values())))
-    eased = 1.0 / (1.0 - 0.4 / 2)  # the default lift's slow-down lengthens it
-    # one key at a time, each threshold passed by every felt radius (the hands' tremor
+                                                      for k in (slow_roll, fast_lift))))
+    eased = 1.0 / (1.0 - 0.4 / 2)  # the default slow-downs lengthen a move by this
+    # one change at a time, each threshold passed by every felt radius (the hands' tremor
     # draws once a step, so a shorter roll would change the lift's hesitation)
-    for phase, key, shorter in (("roll", "arm_slim_radius=1.0", 1.0 - 0.6),
-                                ("lift", "arm_big_radius=0.0", (1.0 - 1.5) * eased),
-                                ("lift", "arm_lift_ease=0", eased - 1.0)):
-        others = [f"demonstrator.params.{v}" for k, v in keys.items() if k != phase or
-                  key == "arm_lift_ease=0"]
-        forced, _ = phase_seconds(compose_cfg(*base, *others, f"demonstrator.params.{key}"))
+    for phase, keys, shorter in (
+        ("roll", (fast_lift, "arm_slim_radius=1.0"), 1.0 - 0.6),
+        ("roll", (slow_roll, fast_lift, "arm_big_radius=0.0"), 1.0 - eased),
+        ("lift", (slow_roll, "arm_big_roll_ease=0", "arm_big_radius=0.0"), (1.0 - 1.5) * eased),
+        ("lift", (slow_roll, fast_lift, "arm_lift_ease=0"), eased - 1.0),
+    ):
+        forced, _ = phase_seconds(compose_cfg(*base, *(f"demonstrator.params.{k}" for k in keys)))
         expected = shorter / tempo if robot == "panda" else 0.0
-        assert plain[phase] - forced[phase] == pytest.approx(expected, abs=0.035), key
+        assert plain[phase] - forced[phase] == pytest.approx(expected, abs=0.035), keys
 
 
 def test_an_eased_lift_on_the_arms_does_not_overshoot_its_top(compose_cfg):
@@ -156,10 +157,11 @@ def test_an_eased_lift_on_the_arms_does_not_overshoot_its_top(compose_cfg):
     assert overshoot[0.4] < overshoot[0.0] / 2
 
 
-def test_a_lift_eased_over_its_whole_length_or_more_fails_at_build(compose_cfg):
-    cfg = compose_cfg(*SMALL, "robot=panda", "demonstrator.params.arm_lift_ease=1.0")
+@pytest.mark.parametrize("key", ["arm_lift_ease=1.0", "arm_big_roll_ease=-0.1"])
+def test_a_move_eased_over_its_whole_length_or_less_than_none_fails_at_build(compose_cfg, key):
+    cfg = compose_cfg(*SMALL, "robot=panda", f"demonstrator.params.{key}")
     with pytest.raises(InstantiationException,  # hydra's, around the expert's ValueError
-                       match=r"arm_lift_ease=1.0 is out of range; valid: \[0, 1\)"):
+                       match=rf"{key} is out of range; valid: \[0, 1\)"):
         build_demonstrator(cfg.demonstrator, cfg)
 
 

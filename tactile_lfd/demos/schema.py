@@ -146,6 +146,9 @@ class ScriptedParams:
             to keep its top speed; 0: a lift that stops at once, as before 2026-12-25).
             Stopped at once, the lagging arm overshoots the lift's top, the tips' gap
             opens and a heavy object slides out (the AA cell, ``docs/ROBOT.md``).
+        arm_big_roll_ease: On an arm, with the ``linear`` profile: the same for the roll
+            when the felt radius is above ``arm_big_radius``. A big object rolled above the
+            tips' centres springs out upwards when the roll stops at once (the glue stick).
         hold_squeeze: Planned skin indentation of the pinch at the object's equator.
         hold_depth: Depth each tip keeps while holding.
         depth_band: ``[low, high]`` depths a tip keeps while rolling and lifting.
@@ -189,6 +192,7 @@ class ScriptedParams:
     arm_big_lift_time: float | None = 1.5
     arm_big_radius: float = 0.0085
     arm_lift_ease: float = 0.4
+    arm_big_roll_ease: float = 0.4
     hold_squeeze: float = 0.0025
     hold_depth: float = 0.003
     depth_band: list[float] = field(default_factory=lambda: [0.0015, 0.005])

@@ -145,8 +145,8 @@ class ScriptedDemonstrator:
             finds the desk with their skins then, rolls with the housings kept on the desk
             (:meth:`_rise`, :meth:`_slope`), rolls a slim object faster and lifts a big one
             slower (``arm_slim_roll_time``, ``arm_big_lift_time``, by the felt radius),
-            lifts through the arm's deflection, slowing down to rest at the lift's top
-            (``arm_lift_ease``), and,
+            lifts through the arm's deflection, slows the lift and a big object's roll
+            down to rest at their ends (``arm_lift_ease``, ``arm_big_roll_ease``), and,
             re-lowering after a drop, stops ``HOVER`` above the desk first
             (``docs/ROBOT.md``).
 
@@ -167,9 +167,10 @@ class ScriptedDemonstrator:
         arm: ArmConfig | None = None,
     ):
         self.params = to_dataclass(params, ScriptedParams)
-        if not 0.0 <= self.params.arm_lift_ease < 1.0:
-            raise ValueError(f"demonstrator.params.arm_lift_ease={self.params.arm_lift_ease} "
-                             "is out of range; valid: [0, 1) (a fraction of the lift)")
+        for key in ("arm_lift_ease", "arm_big_roll_ease"):
+            if not 0.0 <= getattr(self.params, key) < 1.0:
+                raise ValueError(f"demonstrator.params.{key}={getattr(self.params, key)} is "
+                                 "out of range; valid: [0, 1) (a fraction of the move)")
         self.stiffness = None if arm is None else float(arm.translational_stiffness)
         self.pitch = 0.0 if arm is None else self.params.arm_pitch
         self.housing_length = float(tactile.housing_length)
@@ -368,7 +369,7 @@ class ScriptedDemonstrator:
             self._plan(start, end)
             roll_time = self._arm_duration(p.roll_time, p.arm_slim_roll_time,
                                            self.radius_estimate < p.arm_slim_radius)
-            self._enter(Phase.ROLL, self._vary.duration(roll_time))
+            self._enter(Phase.ROLL, self._vary.duration(self._eased(Phase.ROLL, roll_time)))
 
     def _roll(self, contacts: dict[str, Contact], positions: np.ndarray, quats: np.ndarray) -> None:
         if self.stiffness is not None:  # on an arm: the rise follows the tips' measured turn
@@ -396,9 +397,7 @@ class ScriptedDemonstrator:
             self._plan(start, end)
             lift_time = self._arm_duration(p.lift_time, p.arm_big_lift_time,
                                            (self.radius_estimate or 0.0) > p.arm_big_radius)
-            if self._eases_lift():  # as long again as the slow-down, at the same top speed
-                lift_time /= 1.0 - p.arm_lift_ease / 2.0
-            self._enter(Phase.LIFT, self._vary.duration(lift_time))
+            self._enter(Phase.LIFT, self._vary.duration(self._eased(Phase.LIFT, lift_time)))
 
     def _lift(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
         self._follow_plan(contacts, self.params.hold_depth)
@@ -491,15 +490,27 @@ class ScriptedDemonstrator:
         """
         return on_arm if self.stiffness is not None and on_arm is not None and felt else nominal
 
-    def _eases_lift(self) -> bool:
-        """Whether the lift slows down to rest (:func:`_ease_out`): a linear lift on an arm.
+    def _ease(self, phase: Phase) -> float:
+        """The tail of ``phase`` over which it slows down to rest (:func:`_ease_out`; 0: none).
 
-        The arm lags a linear lift by a few millimetres and, stopped at once, overshoots its
-        top by about 1.5 mm; the tips' gap opens by up to 2 mm on the way and a heavy object
-        (the AA cell) slides out of the loosened pinch (``docs/ROBOT.md``).
+        On an arm, with the linear profile: the lift (``arm_lift_ease``) and a big object's
+        roll (``arm_big_roll_ease``, above ``arm_big_radius``). The arm lags a linear move
+        and, stopped at once, overshoots its end: at the lift's top by about 2 mm, the tips'
+        gap opening on the way, and a heavy object (the AA cell) slides out of the loosened
+        pinch; at a big object's roll's end, rolled above the tips' centres, it springs out
+        upwards as the lift begins (the glue stick; ``docs/ROBOT.md``).
         """
-        return (self.stiffness is not None and self.params.arm_lift_ease > 0.0
-                and self.params.profile == MoveProfile.linear)
+        p = self.params
+        if self.stiffness is None or p.profile != MoveProfile.linear:
+            return 0.0
+        if phase is Phase.LIFT:
+            return p.arm_lift_ease
+        big = (self.radius_estimate or 0.0) > p.arm_big_radius
+        return p.arm_big_roll_ease if phase is Phase.ROLL and big else 0.0
+
+    def _eased(self, phase: Phase, duration: float) -> float:
+        """``duration`` (s) of ``phase`` lengthened by its slow-down, at the same top speed."""
+        return duration / (1.0 - self._ease(phase) / 2.0)
 
     def _close_by(self, side: str, distance: float) -> None:
         """Close a tip by ``distance`` (m) on top of its plan."""
@@ -561,10 +572,8 @@ class ScriptedDemonstrator:
             planned = self._toward_plan_end(hold=contacts is not None)
         else:
             elapsed = self._time / self._duration if np.isfinite(self._duration) else 1.0
-            if self.phase is Phase.LIFT and self._eases_lift():
-                s = _ease_out(elapsed, self.params.arm_lift_ease)
-            else:
-                s = PROFILES[self.params.profile](elapsed)
+            tail = self._ease(self.phase)
+            s = _ease_out(elapsed, tail) if tail > 0 else PROFILES[self.params.profile](elapsed)
             planned = _blend(self._from, self._to, s)
         if contacts is not None:
             for side in SIDES:
