@@ -101,6 +101,19 @@ def test_the_arms_expert_keys_leave_the_floating_rigs_keys_and_level_tips_the_ol
         pitched, {"expert": demonstrator(pitched)})
 
 
+def test_the_arms_slow_downs_at_zero_keep_the_keys_of_the_expert_before_them(compose_cfg):
+    """Without the lift's and the big roll's slow-downs the arms' data keeps its keys."""
+    before = compose_cfg("trainer=cpu", "robot=panda", "demonstrator.params.arm_lift_ease=0",
+                         "demonstrator.params.arm_big_roll_ease=0",
+                         "demonstrator.params.arm_slim_radius=0.007")
+    assert not {"arm_lift_ease", "arm_big_roll_ease", "arm_slim_radius"} & set(
+        demonstrator(before)["params"])
+    today = compose_cfg("trainer=cpu", "robot=panda")
+    assert demonstrator(today)["params"]["arm_lift_ease"] == 0.4
+    assert fingerprint(before, "demo") != fingerprint(today, "demo")
+    assert "arm_lift_ease" not in demonstrator(compose_cfg("trainer=cpu"))["params"]
+
+
 def test_the_knock_off_revision_enters_rollouts_and_datasets_recorded_with_it(
     compose_cfg, monkeypatch
 ):
