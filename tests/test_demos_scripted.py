@@ -153,7 +153,9 @@ def test_an_eased_lift_on_the_arms_does_not_overshoot_its_top(compose_cfg):
         rollout(env, expert, seed=1, on_step=on_step)
         assert env.task.outcome.value == "success", ease
         overshoot[ease] = max(above[: round(0.5 / expert.dt)])
-    assert overshoot[0.0] > 1e-3  # about 1.5 mm: the tips' gap opens on the way
+    print(f"overshoot at the lift's top (mm): {overshoot[0.0] * 1e3:.2f} stopped at once, "
+          f"{overshoot[0.4] * 1e3:.2f} slowed to rest")  # docs/ROBOT.md quotes them (-s)
+    assert overshoot[0.0] > 1e-3  # about 2 mm: the tips' gap opens on the way
     assert overshoot[0.4] < overshoot[0.0] / 2
 
 

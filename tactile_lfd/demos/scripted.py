@@ -395,8 +395,7 @@ class ScriptedDemonstrator:
                 end = replace(start, left=hold - pushed[0], right=hold - pushed[1],
                               z=start.z + lift)
             self._plan(start, end)
-            lift_time = self._arm_duration(p.lift_time, p.arm_big_lift_time,
-                                           (self.radius_estimate or 0.0) > p.arm_big_radius)
+            lift_time = self._arm_duration(p.lift_time, p.arm_big_lift_time, self._felt_big())
             self._enter(Phase.LIFT, self._vary.duration(self._eased(Phase.LIFT, lift_time)))
 
     def _lift(self, contacts: dict[str, Contact], *_: np.ndarray) -> None:
@@ -490,6 +489,10 @@ class ScriptedDemonstrator:
         """
         return on_arm if self.stiffness is not None and on_arm is not None and felt else nominal
 
+    def _felt_big(self) -> bool:
+        """Whether the felt radius is above ``arm_big_radius`` (a big object's roll and lift)."""
+        return (self.radius_estimate or 0.0) > self.params.arm_big_radius
+
     def _ease(self, phase: Phase) -> float:
         """The tail of ``phase`` over which it slows down to rest (:func:`_ease_out`; 0: none).
 
@@ -505,8 +508,7 @@ class ScriptedDemonstrator:
             return 0.0
         if phase is Phase.LIFT:
             return p.arm_lift_ease
-        big = (self.radius_estimate or 0.0) > p.arm_big_radius
-        return p.arm_big_roll_ease if phase is Phase.ROLL and big else 0.0
+        return p.arm_big_roll_ease if phase is Phase.ROLL and self._felt_big() else 0.0
 
     def _eased(self, phase: Phase, duration: float) -> float:
         """``duration`` (s) of ``phase`` lengthened by its slow-down, at the same top speed."""
